@@ -135,13 +135,14 @@ struct gd_sim {
   long long KU;                    /* nominal step in units of hmin */
   double iM2;                      /* 1 / J2 */
   double vnorm_plain;              /* max |V_i| rscale_i over the rows without gyroscopic terms */
-  /* k_m table evaluated here: node values and spline second derivatives of the mesh's own
-     interpolant, checked against gd_mesh_stiffness at create (tab_mode 0: call it instead) */
+  /* k_m table evaluated here: the mesh's own interpolant as one cubic in the fraction b of
+     each interval, k = c0 + c1 b + c2 b^2 + c3 b^3 (power form: a short dependency chain in
+     the step), checked against gd_mesh_stiffness at create (tab_mode 0: call it instead) */
   int tab_mode;                    /* 0 call gd_mesh_stiffness, 1 linear, 2 cubic */
   size_t tab_n;
   long long tab_mask;              /* tab_n - 1 when tab_n is a power of two, else 0 */
-  double tab_period, tab_iperiod, tab_istep, tab_h2_6;
-  double *tab_k, *tab_k2;          /* tab_n + 1 values each */
+  double tab_period, tab_iperiod, tab_istep;
+  double (*tab_c)[4];              /* tab_n intervals: c0 .. c3 */
   int diff_ok;                     /* the residual by differences may decide convergence */
   int maxh;
   gd_transitions mode;
@@ -156,7 +157,8 @@ struct gd_sim {
   size_t sch_n;
   /* state */
   sim_dyn st;
-  gd_state out;
+  gd_state out;                    /* the current state */
+  mesh_eval out_me;                /* the mesh of the last trial step of gd_sim_step */
   hist_point *hist;
   size_t h0, nh;                   /* the points of the last step: hist[h0 .. h0 + nh - 1] */
   gsl_root_fsolver *root;
@@ -286,19 +288,6 @@ static inline __attribute__((always_inline)) void ctx_make(const gd_sim *s, gd_s
   }
 }
 
-/* k_m at a phase x in [0, tab_period): the mesh's own interpolant, inline */
-static inline double table_k(const gd_sim *s, double x) {
-  if (s->tab_mode == 0) return gd_mesh_stiffness(s->mesh, x);
-  double u = x * s->tab_istep; /* 0 <= u < n + a few ulp */
-  long i = (long)u;
-  if (i >= (long)s->tab_n) i = (long)s->tab_n - 1;
-  double b = u - (double)i, a = 1.0 - b;
-  const double *k = s->tab_k;
-  if (s->tab_mode == 1) return k[i] + b * (k[i + 1] - k[i]);
-  const double *k2 = s->tab_k2;
-  return a * k[i] + b * k[i + 1] + ((a * a * a - a) * k2[i] + (b * b * b - b) * k2[i + 1]) * s->tab_h2_6;
-}
-
 /* a position in the table: interval i (0 <= i < n) and fraction b in [0, 1] */
 typedef struct kpos {
   long i;
@@ -316,73 +305,82 @@ static inline kpos kpos_at(const gd_sim *s, double u) {
   return kp;
 }
 
-/* k_m at a table position (tab_mode 1 or 2) */
+/* k_m at a table position (tab_mode 1 or 2): (c0 + c1 b) + b^2 (c2 + c3 b) */
 static inline double table_at(const gd_sim *s, kpos kp) {
-  const double *k = s->tab_k;
-  long i = kp.i;
-  double b = kp.b, a = 1.0 - b;
-  if (s->tab_mode == 1) return k[i] + b * (k[i + 1] - k[i]);
-  const double *k2 = s->tab_k2;
-  return a * k[i] + b * k[i + 1] + ((a * a * a - a) * k2[i] + (b * b * b - b) * k2[i + 1]) * s->tab_h2_6;
+  const double *c = s->tab_c[kp.i];
+  double b = kp.b;
+  return (c[0] + c[1] * b) + (b * b) * (c[2] + c[3] * b);
 }
 
-/* dk_m/dtheta at a table position (tab_mode 1 or 2): the derivative of the same interpolant */
+/* dk_m/dtheta at a table position (tab_mode 1 or 2): the derivative of the same cubic */
 static inline double table_slope(const gd_sim *s, kpos kp) {
-  const double *k = s->tab_k;
-  long i = kp.i;
-  double b = kp.b, a = 1.0 - b;
-  double dk = k[i + 1] - k[i];
-  if (s->tab_mode == 2)
-    dk += ((1.0 - 3.0 * a * a) * s->tab_k2[i] + (3.0 * b * b - 1.0) * s->tab_k2[i + 1]) * s->tab_h2_6;
-  return dk * s->tab_istep;
+  const double *c = s->tab_c[kp.i];
+  double b = kp.b;
+  return (c[1] + b * (2.0 * c[2] + 3.0 * b * c[3])) * s->tab_istep;
+}
+
+/* k_m at a phase x in [0, tab_period): the mesh's own interpolant, inline */
+static inline double table_k(const gd_sim *s, double x) {
+  if (s->tab_mode == 0) return gd_mesh_stiffness(s->mesh, x);
+  double u = x * s->tab_istep; /* 0 <= u < n + a few ulp */
+  long i = (long)u;
+  if (i >= (long)s->tab_n) i = (long)s->tab_n - 1;
+  kpos kp = {i, u - (double)i};
+  return table_at(s, kp);
 }
 
 /* the inline table: node values from the mesh's samples, the periodic spline's second
    derivatives from GSL (the periodic cubic through given nodes is unique, so this is the
-   mesh's interpolant); kept only if it reproduces gd_mesh_stiffness to 1e-12 at three points
-   per interval, cubic tried first, then linear (spur tables jump) */
+   mesh's interpolant), turned into each interval's power form; kept only if it reproduces
+   gd_mesh_stiffness to 1e-12 at three points per interval, cubic tried first, then linear
+   (spur tables jump) */
 static int table_build(gd_sim *s, double period) {
   size_t n = gd_mesh_positions(s->mesh);
   s->tab_mode = 0;
   s->tab_period = period;
   s->tab_iperiod = 1.0 / period;
   if (n < 4) return GD_OK;
-  s->tab_k = calloc(n + 1, sizeof *s->tab_k);
-  s->tab_k2 = calloc(n + 1, sizeof *s->tab_k2);
+  s->tab_c = calloc(n, sizeof *s->tab_c);
+  double *k = calloc(n + 1, sizeof *k), *k2 = calloc(n + 1, sizeof *k2);
   double *x = calloc(n + 1, sizeof *x);
-  if (!s->tab_k || !s->tab_k2 || !x) {
-    free(x);
-    return GD_ENOMEM;
+  int rc = GD_OK;
+  if (!s->tab_c || !k || !k2 || !x) {
+    rc = GD_ENOMEM;
+    goto done;
   }
   s->tab_n = n;
   s->tab_mask = (n & (n - 1)) == 0 ? (long long)n - 1 : 0;
   double step = period / (double)n;
   s->tab_istep = 1.0 / step;
-  s->tab_h2_6 = step * step / 6.0;
   double kmax = 0.0;
   for (size_t i = 0; i < n; i++) {
     gd_mesh_sample smp;
-    if (gd_mesh_sample_at(s->mesh, i, &smp) != GD_OK) {
-      free(x);
-      return GD_OK;
-    }
-    s->tab_k[i] = smp.k;
+    if (gd_mesh_sample_at(s->mesh, i, &smp) != GD_OK) goto done;
+    k[i] = smp.k;
     kmax = fmax(kmax, fabs(smp.k));
   }
-  s->tab_k[n] = s->tab_k[0];
+  k[n] = k[0];
   for (size_t i = 0; i <= n; i++) x[i] = step * (double)i;
   int have_cubic = 0;
   gsl_spline *sp = gsl_spline_alloc(gsl_interp_cspline_periodic, n + 1);
   gsl_interp_accel *acc = gsl_interp_accel_alloc();
-  if (sp && acc && gsl_spline_init(sp, x, s->tab_k, n + 1) == GSL_SUCCESS) {
-    for (size_t i = 0; i <= n; i++) s->tab_k2[i] = gsl_spline_eval_deriv2(sp, x[i], acc);
+  if (sp && acc && gsl_spline_init(sp, x, k, n + 1) == GSL_SUCCESS) {
+    for (size_t i = 0; i <= n; i++) k2[i] = gsl_spline_eval_deriv2(sp, x[i], acc);
     have_cubic = 1;
   }
   gsl_spline_free(sp);
   gsl_interp_accel_free(acc);
-  free(x);
   static const double where[3] = {0.125, 0.5, 0.875};
   for (int mode = have_cubic ? 2 : 1; mode >= 1; mode--) {
+    /* on [i, i + 1]: k = a k_i + b k_i+1 + ((a^3 - a) k2_i + (b^3 - b) k2_i+1) step^2 / 6 with
+       a = 1 - b, in powers of b (zero second derivatives: the linear interpolant) */
+    double h6 = mode == 2 ? step * step / 6.0 : 0.0;
+    for (size_t i = 0; i < n; i++) {
+      s->tab_c[i][0] = k[i];
+      s->tab_c[i][1] = (k[i + 1] - k[i]) - (2.0 * k2[i] + k2[i + 1]) * h6;
+      s->tab_c[i][2] = 3.0 * k2[i] * h6;
+      s->tab_c[i][3] = (k2[i + 1] - k2[i]) * h6;
+    }
     s->tab_mode = mode;
     int ok = 1;
     for (size_t i = 0; ok && i < n; i++)
@@ -390,10 +388,14 @@ static int table_build(gd_sim *s, double period) {
         double th = ((double)i + where[j]) * step;
         ok = fabs(table_k(s, th) - gd_mesh_stiffness(s->mesh, th)) <= 1e-12 * kmax;
       }
-    if (ok) return GD_OK;
+    if (ok) goto done;
   }
   s->tab_mode = 0;
-  return GD_OK;
+done:
+  free(k);
+  free(k2);
+  free(x);
+  return rc;
 }
 
 /* ---------------------------------------------------------------- mesh and residual */
@@ -575,6 +577,7 @@ static void level_fill(const gd_sim *s, double h, jac_level *lv) {
 /* the Jacobian of step h without its gyroscopic blocks: a cached dyadic level dt / 2^L within
    1e-9 of h (the Jacobian only steers Newton; the residual is exact), else computed in buf */
 static inline const jac_level *jacobian_level(const gd_sim *s, double h, jac_level *buf) {
+  if (h == s->lev[0].h) return &s->lev[0]; /* the nominal step */
   for (int L = 0; L <= s->maxh; L++) {
     double hl = s->lev[L].h;
     if (fabs(h - hl) <= 1e-9 * hl) return &s->lev[L];
@@ -1163,8 +1166,7 @@ void gd_sim_free(gd_sim *s) {
   free(s->hist);
   free(s->sch_t);
   free(s->sch_l);
-  free(s->tab_k);
-  free(s->tab_k2);
+  free(s->tab_c);
   free(s);
 }
 
@@ -1311,7 +1313,10 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
   long long kend = KU;
   int L = 0, nev = 0;
   const unsigned long long switches0 = st->stats.load_switches;
-  mesh_eval me;
+  /* the trial steps' mesh evaluations go straight to out_me: after the loop it holds the last
+     accepted one's when have_me (every trial after an accepted one is itself accepted or
+     followed by one) */
+  mesh_eval *const mep = &s->out_me;
   hist_point p0, p1;
 
   /* the last accepted point starts this step's history (no copy while there is room) */
@@ -1321,7 +1326,6 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
     s->hist[0] = s->hist[s->h0];
     s->h0 = 0;
   }
-  mesh_eval me_acc = {0};
   int have_me = 0;
   while (st->t < target) {
     double t_end = kend >= KU ? target : tn + (double)kend * hmin;
@@ -1341,7 +1345,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
     /* trial step, written into the next history slot */
     hist_point *tp = next_slot(s);
     int rc = newmark(s, st->t, t1, t1 == target ? n1 : -1, st->q, st->v, st->a, st->a_prev,
-                     extrapolate(s, t1 - st->t), st->T2, tp->q, tp->v, tp->a, &me);
+                     extrapolate(s, t1 - st->t), st->T2, tp->q, tp->v, tp->a, mep);
     if (rc == GD_ENOCONV && L < s->maxh) {
       L++;
       long long mid = kend - (KU >> L);
@@ -1354,7 +1358,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
               rc == GD_ENOCONV ? "Newton iteration did not converge" : "simulation diverged",
               st->t, n1);
     }
-    int cnew = contact_state(s, me.p);
+    int cnew = contact_state(s, mep->p);
     int cc = s->b > 0.0 && cnew != st->contact;
 
     /* halve: redo a step that changes contact state in halves */
@@ -1410,14 +1414,14 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
         /* step exactly to the event (from the current state: the predictor a0, as refine) */
         double te = st->t + tau;
         rc = newmark(s, st->t, te, -1, st->q, st->v, st->a, st->a, 0, st->T2, tp->q, tp->v,
-                     tp->a, &me);
+                     tp->a, mep);
         if (rc != GD_OK) {
           publish(s);
           GD_FAIL(err, rc, "event step failed at t = %.9g s", te);
         }
         accept(s, te);
         have_me = 0;
-        if ((rc = diverged(s, &me, err)) != GD_OK) return rc;
+        if ((rc = diverged(s, mep, err)) != GD_OK) return rc;
       }
       if (kind == 2) {
         toggle_load(s);
@@ -1431,9 +1435,8 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
 
     /* accept the trial step */
     accept(s, t1);
-    me_acc = me;
     have_me = 1;
-    if ((rc = diverged(s, &me, err)) != GD_OK) return rc;
+    if ((rc = diverged(s, mep, err)) != GD_OK) return rc;
     if (kind == 2) {
       toggle_load(s);
     } else if (kind == 1) {
@@ -1450,9 +1453,9 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
         st->sliding = SLIDE_HOLD;
       }
     }
-    if (s->b > 0.0 && contact_state(s, me.p) != st->contact && kind != 1) {
+    if (s->b > 0.0 && contact_state(s, mep->p) != st->contact && kind != 1) {
       /* a straddling step accepted (halve at dt / 2^max, or events exhausted) */
-      st->contact = contact_state(s, me.p);
+      st->contact = contact_state(s, mep->p);
       st->last_event = t1;
       st->stats.events++;
     }
@@ -1472,7 +1475,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
      switch end the sliding episode */
   if (st->sliding > 0 && st->stats.load_switches == switches0) st->sliding--;
   if (have_me && s->hist[s->h0 + s->nh - 1].t == target)
-    make_state_me(s, &me_acc, st->t, st->q, st->v, st->a, st->T2, st->contact, st->load_high,
+    make_state_me(s, mep, st->t, st->q, st->v, st->a, st->T2, st->contact, st->load_high,
                   &s->out);
   else
     publish(s);
