@@ -3,6 +3,7 @@
 #define _XOPEN_SOURCE 700
 #include <errno.h>
 #include <ftw.h>
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -17,6 +18,7 @@
 
 #include "cli.h"
 #include "plot.h"
+#include "report_links.h"
 #include "report_sweep.h"
 
 #ifndef M_PI
@@ -1012,6 +1014,65 @@ static int case_figures(const char *reportdir, report_case *rc, gd_series *ts, g
   return status ? -1 : 0;
 }
 
+/* ---- links between pages ---- */
+
+/* split the real path of dir into its components (in buf); their count, or -1 */
+static int path_parts(const char *dir, char *buf, char **part, int max) {
+  if (!realpath(dir, buf)) return -1;
+  int n = 0;
+  for (char *tok = strtok(buf, "/"); tok; tok = strtok(NULL, "/")) {
+    if (n == max) return -1;
+    part[n++] = tok;
+  }
+  return n;
+}
+
+/* the URL of to_dir/file relative to from_dir (both existing directories), each path
+   component percent-encoded but for unreserved characters; 0, or -1 */
+static int rel_href(const char *from_dir, const char *to_dir, const char *file, char *out,
+                    size_t n) {
+  enum { MAX_PARTS = 256 };
+  static char abuf[PATH_MAX], bbuf[PATH_MAX];
+  char *a[MAX_PARTS], *b[MAX_PARTS];
+  int na = path_parts(from_dir, abuf, a, MAX_PARTS);
+  int nb = path_parts(to_dir, bbuf, b, MAX_PARTS);
+  if (na < 0 || nb < 0) return -1;
+  int common = 0;
+  while (common < na && common < nb && strcmp(a[common], b[common]) == 0) common++;
+  size_t len = 0;
+  out[0] = '\0';
+  /* up out of from_dir to the common ancestor, then down into to_dir */
+  for (int k = common; k < na; k++) {
+    if (len + 3 >= n) return -1;
+    memcpy(out + len, "../", 4);
+    len += 3;
+  }
+  for (int k = common; k <= nb; k++) {
+    const char *c = k < nb ? b[k] : file;
+    for (; *c; c++) {
+      unsigned char ch = (unsigned char)*c;
+      bool plain = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') ||
+                   (ch >= '0' && ch <= '9') || ch == '-' || ch == '.' || ch == '_' || ch == '~';
+      if (len + 4 >= n) return -1;
+      if (plain) out[len++] = (char)ch;
+      else len += (size_t)snprintf(out + len, n - len, "%%%02X", ch);
+    }
+    if (k < nb) {
+      if (len + 2 >= n) return -1;
+      out[len++] = '/';
+    }
+  }
+  out[len] = '\0';
+  return 0;
+}
+
+/* true if paths a and b name the same existing directory */
+static bool same_dir(const char *a, const char *b) {
+  struct stat sa, sb;
+  return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+         sa.st_ino == sb.st_ino;
+}
+
 /* ---- the command ---- */
 
 int cmd_report(int argc, char **argv) {
@@ -1027,22 +1088,43 @@ int cmd_report(int argc, char **argv) {
   for (int k = 0; k < args.npos && k < MAX_CASES; k++) outdirs[ncases++] = args.pos[k];
   cli_args_free(&args);
   if (prc != CLI_OK || ncases < 1) return prc == CLI_HELP_SHOWN ? CLI_OK : CLI_USAGE;
-  if (!reportdir) reportdir = outdirs[0];
 
-  /* a sweep directory (sweep.yaml): its bifurcation diagram, regime map and page, alone */
-  int nsweeps = 0;
+  /* sweep directories (sweep.yaml) apart from the simulate OUTDIRs */
+  const char *sweepdirs[MAX_CASES] = {NULL};
+  int nsweeps = 0, nruns = 0;
   for (int k = 0; k < ncases; k++) {
     char p[2200];
     snprintf(p, sizeof p, "%s/sweep.yaml", outdirs[k]);
-    nsweeps += is_file(p);
+    if (is_file(p)) sweepdirs[nsweeps++] = outdirs[k];
+    else outdirs[nruns++] = outdirs[k];
   }
-  if (nsweeps > 0) {
-    if (ncases > 1)
-      return cli_usage_error("report", "a sweep directory is reported alone (give one SWEEPDIR, "
-                             "or simulate OUTDIRs only)");
-    int st = report_sweep(outdirs[0], reportdir);
+  /* one sweep alone: its bifurcation diagram, regime map and page */
+  if (nruns == 0) {
+    if (nsweeps > 1)
+      return cli_usage_error("report", "several sweep directories: give one SWEEPDIR alone, or "
+                             "the sweeps with simulate OUTDIRs (whose page then links them)");
+    if (!reportdir) reportdir = sweepdirs[0];
+    int st = report_sweep(sweepdirs[0], reportdir);
     if (st == CLI_OK) printf("%s/index.html\n", reportdir);
     return st;
+  }
+  /* runs, and sweeps beside them: the cases' page links each sweep's page (written into its
+     SWEEPDIR, as by `geardyn report SWEEPDIR`), which links back */
+  ncases = nruns;
+  if (!reportdir) reportdir = outdirs[0];
+  for (int j = 0; j < nsweeps; j++) {
+    char p[2200];
+    snprintf(p, sizeof p, "%s/sweep.csv", sweepdirs[j]);
+    if (!is_file(p)) {
+      report_error("%s: not a finished sweep (sweep.csv missing; try geardyn sweep --resume)",
+                   sweepdirs[j]);
+      return CLI_USAGE;
+    }
+    if (same_dir(reportdir, sweepdirs[j])) {
+      report_error("%s: is the sweep directory %s, whose own page is written there; give "
+                   "another -o REPORTDIR", reportdir, sweepdirs[j]);
+      return CLI_USAGE;
+    }
   }
 
   report_case *cases = calloc((size_t)ncases, sizeof *cases);
@@ -1192,8 +1274,33 @@ int cmd_report(int argc, char **argv) {
       exit_status = CLI_FAIL;
     }
   }
+  /* the sweeps' pages, each with a link back to this one; this one's links to them */
+  report_link *links = nsweeps ? calloc((size_t)nsweeps, sizeof *links) : NULL;
+  if (nsweeps && !links && exit_status == CLI_OK) {
+    report_error("out of memory");
+    exit_status = CLI_FAIL;
+  }
+  for (int j = 0; j < nsweeps && exit_status == CLI_OK; j++) {
+    report_link back;
+    memset(&back, 0, sizeof back);
+    snprintf(back.name, sizeof back.name, "geardyn report");
+    if (rel_href(sweepdirs[j], reportdir, "index.html", back.href, sizeof back.href) != 0 ||
+        rel_href(reportdir, sweepdirs[j], "index.html", links[j].href,
+                 sizeof links[j].href) != 0) {
+      report_error("%s: cannot link it from %s: %s", sweepdirs[j], reportdir,
+                   errno ? strerror(errno) : "path too long");
+      exit_status = CLI_FAIL;
+      break;
+    }
+    outdir_name(sweepdirs[j], links[j].name, sizeof links[j].name);
+    snprintf(links[j].dir, sizeof links[j].dir, "%s", sweepdirs[j]);
+    int st = report_sweep_linked(sweepdirs[j], sweepdirs[j], &back);
+    if (st != CLI_OK) exit_status = st;
+    else printf("%s/index.html\n", sweepdirs[j]);
+  }
   if (exit_status == CLI_OK) {
-    if (report_html_write(reportdir, cases, ncases, paper_source, msg, sizeof msg) != 0) {
+    if (report_html_write_links(reportdir, cases, ncases, paper_source, links, nsweeps, msg,
+                                sizeof msg) != 0) {
       report_error("%s", msg);
       exit_status = CLI_FAIL;
     } else {
@@ -1219,5 +1326,6 @@ int cmd_report(int argc, char **argv) {
   }
   cJSON_Delete(paper);
   free(cases);
+  free(links);
   return exit_status;
 }

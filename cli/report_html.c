@@ -12,6 +12,7 @@
 #include <geardyn/geardyn.h>
 
 #include "plot.h"
+#include "report_links.h"
 
 /* ---- JSON lookups ---- */
 
@@ -332,8 +333,9 @@ static void paper_table(FILE *f, const report_case *rc, const char *source) {
   fputs("</div>\n", f);
 }
 
-/* the whole page into f */
-static void page(FILE *f, const report_case *cases, int n, const char *paper_source) {
+/* the whole page into f, with links to nlinks other pages (the sweeps reported with it) */
+static void page(FILE *f, const report_case *cases, int n, const char *paper_source,
+                 const report_link *links, int nlinks) {
   char date[64] = "";
   time_t now = time(NULL);
   struct tm tmv;
@@ -355,7 +357,22 @@ static void page(FILE *f, const report_case *cases, int n, const char *paper_sou
     report_html_text(f, cases[k].name);
     fputs("</a>", f);
   }
+  if (nlinks > 0) fputs("<a href=\"#sweeps\">sweeps</a>", f);
   fputs("</nav>\n", f);
+  /* the pages of the sweeps reported together with these cases */
+  if (nlinks > 0) {
+    fputs("<h2 id=\"sweeps\">Parameter sweeps</h2>\n<ul>\n", f);
+    for (int k = 0; k < nlinks; k++) {
+      fputs("<li><a href=\"", f);
+      report_html_text(f, links[k].href);
+      fputs("\">", f);
+      report_html_text(f, links[k].name);
+      fputs("</a>: bifurcation diagram and regime map (output directory <code>", f);
+      report_html_text(f, links[k].dir);
+      fputs("</code>)</li>\n", f);
+    }
+    fputs("</ul>\n", f);
+  }
   for (int k = 0; k < n; k++) {
     const report_case *rc = &cases[k];
     fputs("<h2 id=\"", f);
@@ -401,6 +418,12 @@ static void page(FILE *f, const report_case *cases, int n, const char *paper_sou
 
 int report_html_write(const char *reportdir, const report_case *cases, int n,
                       const char *paper_source, char *msg, size_t msgsz) {
+  return report_html_write_links(reportdir, cases, n, paper_source, NULL, 0, msg, msgsz);
+}
+
+int report_html_write_links(const char *reportdir, const report_case *cases, int n,
+                            const char *paper_source, const report_link *links, int nlinks,
+                            char *msg, size_t msgsz) {
   char path[1200], tmp[1300];
   snprintf(path, sizeof path, "%s/index.html", reportdir);
   snprintf(tmp, sizeof tmp, "%s/.index.html.tmp-%ld", reportdir, (long)getpid());
@@ -410,7 +433,7 @@ int report_html_write(const char *reportdir, const report_case *cases, int n,
     snprintf(msg, msgsz, "%s: %s", tmp, strerror(errno));
     return -1;
   }
-  page(f, cases, n, paper_source);
+  page(f, cases, n, paper_source, links, nlinks);
   bool bad = ferror(f) != 0;
   if (fclose(f) != 0) bad = true;
   if (bad) {

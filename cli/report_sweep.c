@@ -12,6 +12,7 @@
 
 #include "cli.h"
 #include "plot.h"
+#include "report_links.h"
 #include "report_sweep.h"
 
 /* a CSV file of numbers and words, split in place */
@@ -257,7 +258,7 @@ static int draw_regime_map(const table *sw, int nparams, const char *const *keys
 /* reportdir/index.html: the sweep's grid and its two figures (PNG shown, SVG linked),
    written to a temporary file and renamed so that a reader never sees half a page */
 static int write_page(const char *sweepdir, const char *reportdir, const table *sw, int np,
-                      const char *const *keys) {
+                      const char *const *keys, const report_link *back) {
   char path[2048], tmp[2100];
   snprintf(path, sizeof path, "%s/index.html", reportdir);
   snprintf(tmp, sizeof tmp, "%s/index.html.tmp", reportdir);
@@ -269,7 +270,16 @@ static int write_page(const char *sweepdir, const char *reportdir, const table *
         f);
   fputs("<h1>Sweep ", f);
   report_html_text(f, sweepdir);
-  fputs("</h1>\n<p>", f);
+  fputs("</h1>\n", f);
+  if (back) {
+    /* back to the page of the cases this sweep was reported with */
+    fputs("<p><a href=\"", f);
+    report_html_text(f, back->href);
+    fputs("\">&larr; ", f);
+    report_html_text(f, back->name);
+    fputs("</a></p>\n", f);
+  }
+  fputs("<p>", f);
   fprintf(f, "%zu rows over ", sw->rows - 1);
   for (int j = 0; j < np; j++) {
     fputs(j ? ", <code>" : "<code>", f);
@@ -298,6 +308,10 @@ static int write_page(const char *sweepdir, const char *reportdir, const table *
 }
 
 int report_sweep(const char *sweepdir, const char *reportdir) {
+  return report_sweep_linked(sweepdir, reportdir, NULL);
+}
+
+int report_sweep_linked(const char *sweepdir, const char *reportdir, const report_link *back) {
   table sw, pc;
   if (table_read(sweepdir, "sweep.csv", &sw) != 0 || sw.rows < 2) {
     table_free(&sw);
@@ -332,7 +346,7 @@ int report_sweep(const char *sweepdir, const char *reportdir) {
   if (rc == 0) rc = draw_regime_map(&sw, np, keys, reportdir);
   if (rc) {
     cli_error("%s: the sweep tables lack the expected columns", sweepdir);
-  } else if (write_page(sweepdir, reportdir, &sw, np, keys) != 0) {
+  } else if (write_page(sweepdir, reportdir, &sw, np, keys, back) != 0) {
     cli_error("%s/index.html: cannot write: %s", reportdir, strerror(errno));
     rc = -1;
   }

@@ -26,9 +26,9 @@ echo "main-job: sweep mesh.stiffness_scale 0.04 .. 0.12 (backlash case)" >&2
 "$gd" sweep examples/cobem2023-backlash.yaml --set solver.duration=6 \
   --param mesh.stiffness_scale --values 0.04:0.12:17 --continuation both \
   -o results/sweep-stiffness-scale --force > /dev/null
-"$gd" report results/sweep-stiffness-scale > /dev/null
 
-# the report: figures of every case, summary tables, the paper's values beside geardyn's
+# the report: figures of every case, summary tables, the paper's values beside geardyn's; the
+# sweep's page (results/sweep-stiffness-scale/index.html) linked from it and linking back
 "$gd" report results/cobem2023 results/cobem2023-backlash results/cobem2023-backlash-paperfit \
-  -o results --paper-values examples/paper-values.json > /dev/null
+  results/sweep-stiffness-scale -o results --paper-values examples/paper-values.json > /dev/null
 echo "$PWD/results/index.html (the sweep: $PWD/results/sweep-stiffness-scale/index.html)"

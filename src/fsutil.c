@@ -4,9 +4,11 @@
 
 #include "fsutil.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -48,6 +50,154 @@ static void parent_of(const char *path, char *dst, size_t n) {
   }
 }
 
+/* what geardyn writes at the top of an OUTDIR: simulate's outputs, analyze's analysis.json,
+   a report written into it (index.html, figures/), a sweep's tables and its report page */
+static const char *const geardyn_names[] = {
+    "case.yaml",      "summary.json",   "timeseries.h5",   "timeseries.csv",  "poincare.csv",
+    "checkpoint.bin", "analysis.json",  "index.html",      "figures",         "sweep.yaml",
+    "points.journal", "sweep.h5",       "sweep.csv",       "bifurcation.png", "bifurcation.svg",
+    "regime_map.png", "regime_map.svg", NULL};
+
+/* stems of the temporary names beside them: STEM.tmp, STEM.tmp-SUFFIX or STEM.tmp.SUFFIX */
+static const char *const geardyn_tmp_stems[] = {"bifurcation", "regime_map", ".index.html",
+                                                ".figures", ".sweep-case.yaml", NULL};
+
+/* true if name starts with stem followed by ".tmp" and nothing, '-' or '.' */
+static bool is_tmp_of(const char *name, const char *stem) {
+  size_t n = strlen(stem);
+  if (strncmp(name, stem, n) != 0 || strncmp(name + n, ".tmp", 4) != 0) return false;
+  char c = name[n + 4];
+  return c == '\0' || c == '-' || c == '.';
+}
+
+bool gdi_fs_is_geardyn_name(const char *name) {
+  for (int i = 0; geardyn_names[i]; i++)
+    if (strcmp(name, geardyn_names[i]) == 0 || is_tmp_of(name, geardyn_names[i])) return true;
+  for (int i = 0; geardyn_tmp_stems[i]; i++)
+    if (is_tmp_of(name, geardyn_tmp_stems[i])) return true;
+  return false;
+}
+
+/* --force never replaces "/", the current directory or one of its ancestors, or $HOME */
+static int check_protected(const char *outdir, gd_error *err) {
+  char real[PATH_MAX];
+  if (!realpath(outdir, real)) GD_FAIL(err, GD_EIO, "%s: %s", outdir, strerror(errno));
+  if (strcmp(real, "/") == 0)
+    GD_FAIL(err, GD_EEXIST, "%s: is the root directory; refusing to replace it with --force",
+            outdir);
+  char cwd[PATH_MAX];
+  if (getcwd(cwd, sizeof cwd)) {
+    size_t n = strlen(real);
+    if (strncmp(cwd, real, n) == 0 && (cwd[n] == '\0' || cwd[n] == '/'))
+      GD_FAIL(err, GD_EEXIST, "%s: is the current directory%s; refusing to replace it with "
+              "--force", outdir, cwd[n] ? " or one of its ancestors" : "");
+  }
+  const char *home = getenv("HOME");
+  char rhome[PATH_MAX];
+  if (home && *home && realpath(home, rhome) && strcmp(rhome, real) == 0)
+    GD_FAIL(err, GD_EEXIST, "%s: is the home directory ($HOME); refusing to replace it with "
+            "--force", outdir);
+  return GD_OK;
+}
+
+int gdi_fs_check_replace(const char *outdir, gd_error *err) {
+  int rc = check_protected(outdir, err);
+  if (rc) return rc;
+  DIR *d = opendir(outdir);
+  if (!d) GD_FAIL(err, GD_EIO, "%s: %s", outdir, strerror(errno));
+  /* the markers: case.yaml with summary.json (or a stopped run's checkpoint or partial
+     series) for simulate; sweep.yaml with points.journal for a sweep */
+  bool any = false, has_case = false, has_run = false, has_sweep = false, has_journal = false;
+  char foreign[256] = "";
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    const char *n = e->d_name;
+    if (strcmp(n, ".") == 0 || strcmp(n, "..") == 0) continue;
+    any = true;
+    if (!foreign[0] && !gdi_fs_is_geardyn_name(n)) snprintf(foreign, sizeof foreign, "%s", n);
+    has_case |= strcmp(n, "case.yaml") == 0;
+    has_run |= strcmp(n, "summary.json") == 0 || strcmp(n, "checkpoint.bin") == 0 ||
+               strcmp(n, "timeseries.h5.tmp") == 0 || strcmp(n, "timeseries.csv.tmp") == 0;
+    has_sweep |= strcmp(n, "sweep.yaml") == 0;
+    has_journal |= strcmp(n, "points.journal") == 0;
+  }
+  closedir(d);
+  if (!any) return GD_OK; /* an empty directory */
+  if (!(has_case && has_run) && !(has_sweep && has_journal))
+    GD_FAIL(err, GD_EEXIST, "%s: is not empty and was not written by geardyn (no case.yaml with "
+            "summary.json, no sweep.yaml with points.journal); refusing to replace it with "
+            "--force", outdir);
+  if (foreign[0])
+    GD_FAIL(err, GD_EEXIST, "%s: holds %s, which geardyn did not write; refusing to replace the "
+            "directory with --force (move it away first)", outdir, foreign);
+  return GD_OK;
+}
+
+int gdi_fs_check_new_dir(const char *outdir, gd_error *err) {
+  /* the nearest existing ancestor must be a writable directory (the rest is created) */
+  char anc[GD_PATH_MAX];
+  if (snprintf(anc, sizeof anc, "%s", outdir) >= (int)sizeof anc)
+    GD_FAIL(err, GD_EINVAL, "%s: path too long", outdir);
+  for (int depth = 0; depth < GD_PATH_MAX; depth++) {
+    char up[GD_PATH_MAX];
+    parent_of(anc, up, sizeof up);
+    bool top = strcmp(up, anc) == 0; /* "." or "/" */
+    snprintf(anc, sizeof anc, "%s", up);
+    struct stat st;
+    if (stat(anc, &st) == 0) {
+      if (!S_ISDIR(st.st_mode))
+        GD_FAIL(err, GD_EIO, "%s: cannot create it: %s is not a directory", outdir, anc);
+      if (access(anc, W_OK | X_OK) != 0)
+        GD_FAIL(err, GD_EIO, "%s: cannot create it: %s is not a writable directory", outdir,
+                anc);
+      return GD_OK;
+    }
+    if (errno != ENOENT) GD_FAIL(err, GD_EIO, "%s: %s: %s", outdir, anc, strerror(errno));
+    if (top) break;
+  }
+  GD_FAIL(err, GD_EIO, "%s: cannot create it: no existing parent directory", outdir);
+}
+
+int gdi_fs_make_dirs(const char *path, gd_error *err) {
+  char buf[GD_PATH_MAX];
+  if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf)
+    GD_FAIL(err, GD_EINVAL, "%s: path too long", path);
+  /* each missing ancestor in turn, then path itself (mkdir -p) */
+  for (char *p = buf + 1; *p; p++) {
+    if (*p != '/' || p[-1] == '/') continue;
+    *p = '\0';
+    if (mkdir(buf, 0777) != 0 && errno != EEXIST) {
+      int e = errno;
+      GD_FAIL(err, GD_EIO, "%s: cannot create %s: %s", path, buf, strerror(e));
+    }
+    *p = '/';
+  }
+  if (mkdir(buf, 0777) != 0 && (errno != EEXIST || !gdi_fs_is_dir(buf))) {
+    int e = errno;
+    GD_FAIL(err, GD_EIO, "%s: cannot create: %s", path, strerror(e));
+  }
+  return GD_OK;
+}
+
+int gdi_fs_clear_outdir(const char *dir, gd_error *err) {
+  DIR *d = opendir(dir);
+  if (!d) GD_FAIL(err, GD_EIO, "%s: %s", dir, strerror(errno));
+  int rc = GD_OK;
+  struct dirent *e;
+  while ((e = readdir(d)) != NULL) {
+    /* only what geardyn wrote: anything else stays (gdi_fs_check_replace refused it anyway) */
+    if (strcmp(e->d_name, ".") == 0 || strcmp(e->d_name, "..") == 0) continue;
+    if (!gdi_fs_is_geardyn_name(e->d_name)) continue;
+    char p[GD_PATH_MAX + 256];
+    if (gdi_path_join(p, sizeof p, dir, e->d_name, NULL) != GD_OK ||
+        gdi_fs_remove_tree(p) != GD_OK) {
+      if (rc == GD_OK) rc = gdi_fail(err, GD_EIO, "%s: cannot remove the old %s", dir, e->d_name);
+    }
+  }
+  closedir(d);
+  return rc;
+}
+
 int gdi_fs_check_outdir(const char *outdir, bool force, gd_error *err) {
   if (!outdir || !*outdir) GD_FAIL(err, GD_EINVAL, "output directory: none given (-o OUTDIR)");
   struct stat st;
@@ -57,33 +207,31 @@ int gdi_fs_check_outdir(const char *outdir, bool force, gd_error *err) {
       GD_FAIL(err, GD_EIO, "%s: exists and is not a directory; give a directory", outdir);
     if (access(outdir, W_OK | X_OK) != 0)
       GD_FAIL(err, GD_EIO, "%s: directory is not writable", outdir);
-    for (int i = 0; gdi_result_names[i]; i++) {
-      char p[GD_PATH_MAX + 64];
-      int rc = gdi_path_join(p, sizeof p, outdir, gdi_result_names[i], err);
-      if (rc) return rc;
-      if (!force && gdi_fs_exists(p))
-        GD_FAIL(err, GD_EEXIST, "%s: already holds results (%s); use --force to replace them",
-                outdir, gdi_result_names[i]);
+    if (!force) {
+      for (int i = 0; gdi_result_names[i]; i++) {
+        char p[GD_PATH_MAX + 64];
+        int rc = gdi_path_join(p, sizeof p, outdir, gdi_result_names[i], err);
+        if (rc) return rc;
+        if (gdi_fs_exists(p))
+          GD_FAIL(err, GD_EEXIST, "%s: already holds results (%s); use --force to replace "
+                  "them", outdir, gdi_result_names[i]);
+      }
+      return GD_OK;
     }
-    if (force) {
-      /* the replacement is built in a sibling, so the parent must be writable too */
-      char parent[GD_PATH_MAX];
-      parent_of(outdir, parent, sizeof parent);
-      if (access(parent, W_OK | X_OK) != 0)
-        GD_FAIL(err, GD_EIO, "%s: parent directory %s is not writable (needed by --force)",
-                outdir, parent);
-    }
+    /* --force: only an empty directory or one geardyn wrote; the replacement is built in a
+       sibling, so the parent must be writable too */
+    int rc = gdi_fs_check_replace(outdir, err);
+    if (rc) return rc;
+    char parent[GD_PATH_MAX];
+    parent_of(outdir, parent, sizeof parent);
+    if (access(parent, W_OK | X_OK) != 0)
+      GD_FAIL(err, GD_EIO, "%s: parent directory %s is not writable (needed by --force)",
+              outdir, parent);
     return GD_OK;
   }
   if (errno != ENOENT) GD_FAIL(err, GD_EIO, "%s: %s", outdir, strerror(errno));
-  /* a new directory: its parent must exist and be writable */
-  char parent[GD_PATH_MAX];
-  parent_of(outdir, parent, sizeof parent);
-  if (!gdi_fs_is_dir(parent))
-    GD_FAIL(err, GD_EIO, "%s: parent directory %s does not exist", outdir, parent);
-  if (access(parent, W_OK | X_OK) != 0)
-    GD_FAIL(err, GD_EIO, "%s: parent directory %s is not writable", outdir, parent);
-  return GD_OK;
+  /* a new directory, created with its missing parents once everything else is checked */
+  return gdi_fs_check_new_dir(outdir, err);
 }
 
 int gdi_fs_sync(FILE *f, const char *path, gd_error *err) {

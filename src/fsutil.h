@@ -22,8 +22,33 @@ bool gdi_fs_is_dir(const char *path);
 extern const char *const gdi_result_names[];
 
 /* refuse an OUTDIR that cannot be written (GD_EIO) or that already holds results while
-   !force (GD_EEXIST). Creates and modifies nothing. */
+   !force (GD_EEXIST), or (force) that gdi_fs_check_replace refuses. A missing OUTDIR is
+   checked with gdi_fs_check_new_dir. Creates and modifies nothing. */
 int gdi_fs_check_outdir(const char *outdir, bool force, gd_error *err);
+
+/* true if name (no directory) is one geardyn writes at the top of a simulate or sweep OUTDIR:
+   case.yaml, summary.json, timeseries.h5/.csv, poincare.csv, checkpoint.bin, analysis.json,
+   index.html, figures, sweep.yaml, points.journal, sweep.h5, sweep.csv, bifurcation.png/.svg,
+   regime_map.png/.svg, or one of their temporary names (NAME.tmp, NAME.tmp-*, NAME.tmp.*) */
+bool gdi_fs_is_geardyn_name(const char *name);
+
+/* may --force replace the existing directory outdir? Only if it is empty, or was written by
+   geardyn: it holds case.yaml with summary.json (or with checkpoint.bin or a partial
+   timeseries.*.tmp of a stopped run), or sweep.yaml with points.journal, and nothing but
+   gdi_fs_is_geardyn_name entries. Never "/", the current directory or one of its ancestors,
+   or $HOME. GD_EEXIST (message naming outdir and why), GD_EIO. Reads only. */
+int gdi_fs_check_replace(const char *outdir, gd_error *err);
+
+/* a directory to create: its nearest existing ancestor must be a writable directory
+   (GD_EIO naming outdir otherwise). Creates nothing. */
+int gdi_fs_check_new_dir(const char *outdir, gd_error *err);
+
+/* mkdir -p path (missing parents too); GD_EIO naming path if one cannot be created */
+int gdi_fs_make_dirs(const char *path, gd_error *err);
+
+/* remove every gdi_fs_is_geardyn_name entry of dir (trees too), leaving anything else;
+   GD_EIO if one could not be removed */
+int gdi_fs_clear_outdir(const char *dir, gd_error *err);
 
 /* flush, fsync and close f (always closed); GD_EIO naming path on any failure */
 int gdi_fs_close(FILE *f, const char *path, gd_error *err);

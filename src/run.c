@@ -349,7 +349,8 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
     return rc;
   }
 
-  /* where to write: OUTDIR itself, or (--force over results) a sibling swapped in at the end */
+  /* where to write: OUTDIR itself, or (--force over results; gd_run_check_outdir has made sure
+     that it holds only what geardyn wrote) a sibling swapped in at the end */
   if (opts->resume) {
     snprintf(x.workdir, sizeof x.workdir, "%s", opts->outdir);
     x.keep_partial = true;
@@ -361,8 +362,8 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
     }
     x.swap = true;
   } else {
-    if (!gdi_fs_is_dir(opts->outdir) && mkdir(opts->outdir, 0777) != 0) {
-      rc = gdi_fail(err, GD_EIO, "%s: cannot create: %s", opts->outdir, strerror(errno));
+    /* OUTDIR and its missing parents (mkdir -p), now that the case has been accepted */
+    if (!gdi_fs_is_dir(opts->outdir) && (rc = gdi_fs_make_dirs(opts->outdir, err)) != GD_OK) {
       ctx_free(&x, false);
       return rc;
     }

@@ -1035,11 +1035,12 @@ int gd_sweep_check_outdir(const gd_sweep_opts *o, gd_error *err) {
         GD_FAIL(err, GD_EIO, "%s: no sweep to resume (sweep.yaml missing)", dir);
       return GD_OK;
     }
+    if (o->force) return gdi_fs_check_replace(dir, err); /* empty, or written by geardyn */
     for (int i = 0; sweep_files[i]; i++) {
       char p[GD_PATH_MAX + 32];
       int rc = gdi_path_join(p, sizeof p, dir, sweep_files[i], err);
       if (rc) return rc;
-      if (!o->force && gdi_fs_exists(p))
+      if (gdi_fs_exists(p))
         GD_FAIL(err, GD_EEXIST, "%s: already holds sweep results (%s); use --force to replace "
                 "them or --resume to continue", dir, sweep_files[i]);
     }
@@ -1047,18 +1048,8 @@ int gd_sweep_check_outdir(const gd_sweep_opts *o, gd_error *err) {
   }
   if (errno != ENOENT) GD_FAIL(err, GD_EIO, "%s: %s", dir, strerror(errno));
   if (o->resume) GD_FAIL(err, GD_EIO, "%s: no such directory to resume", dir);
-  /* a new directory: its parent must be writable */
-  char parent[GD_PATH_MAX];
-  snprintf(parent, sizeof parent, "%s", dir);
-  size_t len = strlen(parent);
-  while (len > 1 && parent[len - 1] == '/') parent[--len] = '\0';
-  char *slash = strrchr(parent, '/');
-  if (!slash) snprintf(parent, sizeof parent, ".");
-  else if (slash == parent) parent[1] = '\0';
-  else *slash = '\0';
-  if (access(parent, W_OK | X_OK) != 0)
-    GD_FAIL(err, GD_EIO, "%s: cannot create it: %s is not a writable directory", dir, parent);
-  return GD_OK;
+  /* a new directory, created with its missing parents when the sweep opens */
+  return gdi_fs_check_new_dir(dir, err);
 }
 
 /* ------------------------------------------------------------------ the driver */
@@ -1189,9 +1180,11 @@ int gdi_sweep_open(const gd_sweep_def *d, const gd_sweep_opts *o, int writer,
     char jpath[GD_PATH_MAX + 32];
     rc = gdi_path_join(jpath, sizeof jpath, dir, "points.journal", err);
     if (!rc && !o->resume) {
-      /* a new sweep: the directory, stale tables removed (--force), sweep.yaml, read back */
-      if (!gdi_fs_is_dir(dir) && mkdir(dir, 0777) != 0)
-        rc = gdi_fail(err, GD_EIO, "%s: cannot create: %s", dir, strerror(errno));
+      /* a new sweep: the directory and its missing parents (mkdir -p); with --force the old
+         contents removed, which gd_sweep_check_outdir found to be geardyn's alone (results
+         of a sweep or a run, report pages); then sweep.yaml, read back */
+      if (!gdi_fs_is_dir(dir)) rc = gdi_fs_make_dirs(dir, err);
+      else if (o->force) rc = gdi_fs_clear_outdir(dir, err);
       for (int i = 0; !rc && sweep_files[i]; i++) {
         char p[GD_PATH_MAX + 32];
         if (gdi_path_join(p, sizeof p, dir, sweep_files[i], NULL) == GD_OK) unlink(p);

@@ -32,8 +32,11 @@ GD_API const char *gd_column_unit(int i);
 
 /// Options of one simulate run.
 typedef struct gd_run_opts {
-  const char *outdir;          ///< output directory (created; must not hold results unless force)
-  bool force;                  ///< replace existing results (atomically)
+  const char *outdir;          ///< output directory (created with missing parents; must not
+                               ///< hold results unless force)
+  bool force;                  ///< replace existing results (atomically); only an empty OUTDIR
+                               ///< or one geardyn wrote, never "/", ".", an ancestor of ".",
+                               ///< or $HOME
   double checkpoint_every;     ///< s of simulated time between checkpoints, 0 = none
   bool resume;                 ///< continue from outdir's checkpoint (case from outdir/case.yaml)
   const volatile sig_atomic_t *stop;  ///< nullable: the run stops (status interrupted) when *stop
@@ -50,8 +53,9 @@ typedef struct gd_run_result {
   gd_sim_stats stats;
 } gd_run_result;
 
-/// Check that opts->outdir can be written (and is empty of results unless force), before any
-/// work. GD_EEXIST, GD_EIO. Creates nothing. Nullable: err.
+/// Check that opts->outdir can be written (and is empty of results unless force; with force,
+/// that it is empty or holds only what geardyn wrote), before any work. A missing OUTDIR needs
+/// a writable nearest existing ancestor. GD_EEXIST, GD_EIO. Creates nothing. Nullable: err.
 GD_API int gd_run_check_outdir(const gd_run_opts *opts, gd_error *err);
 
 /// Run case c into opts->outdir: time series, Poincaré samples, summary. Outputs are complete

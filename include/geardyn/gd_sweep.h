@@ -126,7 +126,7 @@ GD_API int gd_sweep_point(const gd_sweep_def *d, size_t row, const double *start
 typedef struct gd_sweep_opts {
   unsigned magic;       ///< set by gd_sweep_opts_default()
   const char *outdir;   ///< OUTDIR: sweep.yaml, points.journal, sweep.h5, sweep.csv, poincare.csv
-  bool force;           ///< replace existing results
+  bool force;           ///< replace existing results (an OUTDIR only geardyn wrote, or empty)
   bool resume;          ///< continue outdir's journal (the definition must be outdir's)
   int nthreads;         ///< OpenMP threads, 0 = all cores
   const volatile sig_atomic_t *stop;  ///< nullable: stop taking points when *stop is set
@@ -147,7 +147,9 @@ typedef struct gd_sweep_summary {
 } gd_sweep_summary;
 
 /// Check opts->outdir before any work: GD_EEXIST if it holds sweep results (unless force or
-/// resume), GD_EIO if it cannot be created or written. Creates nothing. Nullable: err.
+/// resume) or, with force, files geardyn did not write (or is "/", ".", an ancestor of ".",
+/// $HOME); GD_EIO if it cannot be created (with its missing parents) or written. Creates
+/// nothing. Nullable: err.
 GD_API int gd_sweep_check_outdir(const gd_sweep_opts *o, gd_error *err);
 
 /// Run the sweep into opts->outdir with OpenMP: writes sweep.yaml (new sweeps), appends each

@@ -41,6 +41,8 @@ damaged trunc_poincare; head -c 700 "$W/good/poincare.csv" > "$W/trunc_poincare/
 damaged bad_case;       printf 'pair: [\n' > "$W/bad_case/case.yaml"
 damaged no_case;        rm "$W/no_case/case.yaml"
 mkdir -p "$W/empty_dir"
+mkdir -p "$W/mine" && echo "the user's" > "$W/mine/notes.txt"
+damaged noted;          echo "the user's" > "$W/noted/notes.txt"
 : > "$W/afile"
 printf 'pair:\n  face_width: 0.1\n' > "$W/ok.yaml"
 
@@ -208,7 +210,7 @@ top|2|missing COMMAND \(try 'geardyn --help'\)|
 # output directories that cannot be written, or already hold results
 simulate|2|$W/afile/out: Not a directory|-o $W/afile/out
 simulate|2|$W/afile: |-o $W/afile
-simulate|2|$W/no/such/out: parent directory $W/no/such does not exist|-o $W/no/such/out
+simulate|2|$W/afile/x/out: Not a directory|-o $W/afile/x/out
 simulate|12|/proc/gd_catalogue: cannot create|-o /proc/gd_catalogue
 simulate|2|$W/good: .*--force|-o $W/good
 simulate|2|$W/sweep: .*--force|-o $W/sweep
@@ -216,6 +218,14 @@ sweep|2|$W/afile/out: Not a directory|--param pair.backlash --values 0:1e-6:2 -o
 sweep|12|/proc/gd_catalogue: cannot create|--param pair.backlash --values 0:1e-6:2 -o /proc/gd_catalogue
 sweep|2|$W/sweep: .*--force|--param pair.backlash --values 0:1e-6:2 -o $W/sweep
 sweep|2|$W/good: .*--force|--param pair.backlash --values 0:1e-6:2 -o $W/good
+# --force replaces only an empty directory or one geardyn wrote, never /, . or $HOME
+simulate|2|$W/mine: is not empty and was not written by geardyn|-o $W/mine --force
+sweep|2|$W/mine: is not empty and was not written by geardyn|--param pair.backlash --values 0:1e-6:2 -o $W/mine --force
+simulate|2|$W/noted: holds notes.txt, which geardyn did not write|-o $W/noted --force
+sweep|2|$W/noted: holds notes.txt, which geardyn did not write|--param pair.backlash --values 0:1e-6:2 -o $W/noted --force
+simulate|2|/: is the root directory|-o / --force
+sweep|2|\.: is the current directory|--param pair.backlash --values 0:1e-6:2 -o . --force
+simulate|2|\.\.: is the current directory or one of its ancestors|-o .. --force
 report|12|report: $W/afile/rep: cannot create the report directory: Not a directory|$W/good -o $W/afile/rep
 # analyze and report: missing, empty or damaged OUTDIRs
 analyze|2|$W/nonexistent: not an output directory|$W/nonexistent

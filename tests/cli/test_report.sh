@@ -108,6 +108,49 @@ check "report with analysis.json exits 0" test $? -eq 0
 check "lyapunov.png drawn" test -s "$work/rep4/figures/cobem2023/lyapunov.png"
 check "index.html shows lyapunov.png" grep -q "figures/cobem2023/lyapunov.png" "$work/rep4/index.html"
 
+# runs and a sweep in one report (as scripts/main-job.sh does): the cases' page links the
+# sweep's page (written into SWEEPDIR), which links back; every link resolves to a file
+"$gd" sweep "$src/examples/cobem2023-backlash.yaml" --set solver.duration=0.05 \
+  --param mesh.stiffness_scale --values 0.04:0.12:3 --no-lyapunov \
+  -o "$work/res/sweep k" --quiet > /dev/null 2> "$work/sw.err"
+check "sweep for the linked report exits 0 ($(head -c 300 "$work/sw.err"))" test $? -eq 0
+"$gd" report "$run" "$work/res/sweep k" -o "$work/res" > "$work/mix.out" 2> "$work/mix.err"
+check "report of runs and a sweep exits 0 ($(head -c 300 "$work/mix.err"))" test $? -eq 0
+check "it prints both pages" bash -c "grep -qx '$work/res/index.html' '$work/mix.out' && grep -qx '$work/res/sweep k/index.html' '$work/mix.out'"
+check "the sweep page is drawn" test -s "$work/res/sweep k/bifurcation.png"
+links() { # links PAGE: the local href targets of PAGE that exist, one a line (else MISSING)
+  python3 - "$1" <<'PY'
+import html.parser, os, sys, urllib.parse
+page = sys.argv[1]
+class P(html.parser.HTMLParser):
+    def handle_starttag(self, tag, attrs):
+        for k, v in attrs:
+            if tag == "a" and k == "href" and not v.startswith("#"):
+                t = os.path.normpath(os.path.join(os.path.dirname(page), urllib.parse.unquote(v)))
+                print(t if os.path.isfile(t) else "MISSING " + t)
+P().feed(open(page, encoding="utf-8").read())
+PY
+}
+links "$work/res/index.html" > "$work/links1"
+links "$work/res/sweep k/index.html" > "$work/links2"
+check "the cases' page links the sweep's page" grep -qx "$work/res/sweep k/index.html" "$work/links1"
+check "the sweep's page links back" grep -qx "$work/res/index.html" "$work/links2"
+check "no link of either page is broken" bash -c "! grep -q MISSING '$work/links1' '$work/links2'"
+# the link is relative: the pages still link each other once moved together
+mv "$work/res" "$work/res-moved"
+links "$work/res-moved/index.html" > "$work/links3"
+links "$work/res-moved/sweep k/index.html" >> "$work/links3"
+check "links still resolve after a move" bash -c "[ \$(grep -c . '$work/links3') -ge 2 ] && ! grep -q MISSING '$work/links3'"
+mv "$work/res-moved" "$work/res"
+# the sweep's own directory cannot also be the cases' REPORTDIR; an unfinished sweep is refused
+"$gd" report "$run" "$work/res/sweep k" -o "$work/res/sweep k" > /dev/null 2> "$work/err5"
+check "REPORTDIR = SWEEPDIR exits 2" test $? -eq 2
+mkdir -p "$work/half" && cp "$work/res/sweep k/sweep.yaml" "$work/half/"
+"$gd" report "$run" "$work/half" -o "$work/rep6" > /dev/null 2> "$work/err6"
+check "unfinished sweep beside a run exits 2" test $? -eq 2
+check "unfinished sweep named" grep -q "half: not a finished sweep" "$work/err6"
+check "unfinished sweep: nothing written" test ! -e "$work/rep6"
+
 # the help lists every option the command takes
 "$gd" help report > "$work/help"
 for opt in -o --output --paper-values SWEEPDIR; do

@@ -1,9 +1,10 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # test_simulate.sh: `geardyn simulate` exit codes (0/1/2/130), refusals that create nothing,
-# --json, --force, SIGINT/SIGTERM + --resume bit-identity, and a write error under a file-size limit
+# --json, --force (only over geardyn's own OUTDIRs), -o with missing parents, SIGINT/SIGTERM
+# + --resume bit-identity, and a write error under a file-size limit
 # usage: bash test_simulate.sh GEARDYN_BINARY SOURCE_DIR
 set -u
-bin=$1
+bin=$(realpath "$1")  # absolute: some checks run from another directory
 work=$(mktemp -d /tmp/gd_cli_simulate_XXXXXX)
 trap 'rm -rf "$work"' EXIT
 pass=0
@@ -53,9 +54,9 @@ check "refused outdir untouched" test "$(md5sum < "$work/a/summary.json")" = "$s
 "$bin" simulate "${short[@]}" --set pair.face_width=-1 -o "$work/bad" --quiet 2> /dev/null
 check "bad case exits 2" test $? -eq 2
 check "bad case creates nothing" test ! -e "$work/bad"
-"$bin" simulate "${short[@]}" -o "$work/no/such/dir" --quiet 2> /dev/null
-check "missing parent exits 2" test $? -eq 2
-check "missing parent creates nothing" test ! -e "$work/no"
+"$bin" simulate "${short[@]}" --set pair.face_width=-1 -o "$work/new/out" --quiet 2> /dev/null
+check "bad case with missing parents exits 2" test $? -eq 2
+check "bad case creates no parent either" test ! -e "$work/new"
 : > "$work/afile"
 "$bin" simulate "${short[@]}" -o "$work/afile" --quiet 2> /dev/null
 check "file as OUTDIR exits 2" test $? -eq 2
@@ -67,11 +68,58 @@ check "missing -o exits 2" test $? -eq 2
 check "resume without checkpoint exits 2" test $? -eq 2
 check "no OUTDIR created by refusals" test ! -e "$work/u"
 
-# --force replaces the results as a whole
+# -o a/b/c: the missing parents are created (mkdir -p)
+"$bin" simulate "${short[@]}" -o "$work/x/y/z" --quiet
+check "missing parents: exits 0" test $? -eq 0
+check "missing parents: created with the results" test -s "$work/x/y/z/summary.json"
+
+# --force replaces only an empty directory or one geardyn wrote; anything else is refused
+# with exit 2 before anything is touched (tree_sum: names, sizes, times and contents)
+tree_sum() { (cd "$1" && find . -printf '%p %y %s %T@\n' | sort && find . -type f -exec md5sum {} + | sort); }
+mkdir -p "$work/mine/sub"
+echo "my notes" > "$work/mine/notes.txt"
+echo "more" > "$work/mine/sub/data"
+before=$(tree_sum "$work/mine")
+"$bin" simulate "${short[@]}" -o "$work/mine" --force --quiet 2> "$work/err"
+check "--force on a foreign directory exits 2" test $? -eq 2
+check "--force refusal names the directory" grep -q "$work/mine: is not empty and was not written by geardyn" "$work/err"
+check "--force refusal leaves it byte-identical" test "$(tree_sum "$work/mine")" = "$before"
+check "--force refusal leaves no sibling" test -z "$(ls "$work" | grep -E '^mine\.(tmp|old)-')"
+# a file of the user's inside a geardyn OUTDIR: refused too, the file named
 touch "$work/a/stale-note"
+before=$(tree_sum "$work/a")
+"$bin" simulate "${short[@]}" -o "$work/a" --force --quiet 2> "$work/err"
+check "--force over a foreign file exits 2" test $? -eq 2
+check "--force names the foreign file" grep -q "holds stale-note, which geardyn did not write" "$work/err"
+check "--force over a foreign file: untouched" test "$(tree_sum "$work/a")" = "$before"
+rm "$work/a/stale-note"
+before=$(tree_sum "$work/a")
+# "/", the current directory and its ancestors, $HOME: refused whatever they hold
+(cd "$work/a" && "$bin" simulate "${short[@]}" -o . --force --quiet 2> "$work/err")
+check "--force -o . exits 2" test $? -eq 2
+check "--force -o . says why" grep -q "^geardyn: \.: is the current directory" "$work/err"
+check "--force -o . untouched" test "$(tree_sum "$work/a")" = "$before"
+(cd "$work/a" && "$bin" simulate "${short[@]}" -o "$work" --force --quiet 2> "$work/err")
+check "--force on an ancestor of . exits 2" test $? -eq 2
+check "--force on an ancestor says why" grep -q "ancestors" "$work/err"
+"$bin" simulate "${short[@]}" -o / --force --quiet 2> "$work/err"
+check "--force -o / exits 2" test $? -eq 2
+cp -r "$work/a" "$work/home"
+HOME=$work/home "$bin" simulate "${short[@]}" -o "$work/home" --force --quiet 2> "$work/err"
+check "--force -o \$HOME exits 2" test $? -eq 2
+check "--force -o \$HOME says why" grep -q "home directory" "$work/err"
+# an empty directory is accepted
+mkdir "$work/empty"
+"$bin" simulate "${short[@]}" -o "$work/empty" --force --quiet
+check "--force on an empty directory exits 0" test $? -eq 0
+check "--force on an empty directory wrote results" test -s "$work/empty/summary.json"
+
+# --force replaces a previous OUTDIR as a whole (with its analysis and report files)
+"$bin" analyze "$work/a" > /dev/null 2>&1
+check "analysis.json before --force" test -s "$work/a/analysis.json"
 "$bin" simulate --set solver.duration=0.03 --set output.every=10 -o "$work/a" --force --quiet
 check "--force exits 0" test $? -eq 0
-check "--force replaced the directory" test ! -e "$work/a/stale-note"
+check "--force replaced the directory" test ! -e "$work/a/analysis.json"
 check "--force new results" python3 -c '
 import json,sys; assert abs(json.load(open(sys.argv[1]))["run"]["simulated_s"] - 0.03) < 1e-12' \
   "$work/a/summary.json"

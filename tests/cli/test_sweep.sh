@@ -2,7 +2,7 @@
 # test_sweep.sh: `geardyn sweep`: refusals, identical bytes on 1/2 threads and 1/2 MPI ranks, interrupt + resume
 # usage: bash test_sweep.sh GEARDYN_BINARY SOURCE_DIR
 set -u
-BIN=$1
+BIN=$(realpath "$1")  # absolute: one check runs from another directory
 SRC=$2
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
@@ -61,6 +61,41 @@ check "head -1 '$T/a1/poincare.csv' | grep -q 't\[s\],y1\[m\],z1\[m\],p\[m\],h\[
 check "[ $? -eq 2 ]" "existing OUTDIR refused"
 "$BIN" sweep $S --set pair.backlash=2e-6 $G -o "$T/a1" --force --threads 2 >/dev/null
 check "[ $? -eq 0 ] && cmp -s '$T/a1/sweep.csv' '$T/a2/sweep.csv'" "--force reproduces"
+
+# --force replaces only an empty directory or one geardyn wrote (a sweep's or a run's, with
+# its report page); anything else is refused with exit 2, byte-identical (tree_sum: names,
+# sizes, times, contents); so are ".", its ancestors, "/" and $HOME
+tree_sum() { (cd "$1" && find . -printf '%p %y %s %T@\n' | sort && find . -type f -exec md5sum {} + | sort); }
+Q="--set solver.duration=0.02 --param pair.backlash --values 0:1e-6:2 --no-lyapunov --quiet"
+mkdir -p "$T/mine/sub" && echo "my notes" > "$T/mine/notes.txt" && echo x > "$T/mine/sub/data"
+before=$(tree_sum "$T/mine")
+"$BIN" sweep $Q -o "$T/mine" --force >/dev/null 2>"$T/err"
+check "[ $? -eq 2 ]" "--force on a foreign directory: exit 2"
+check "grep -q '$T/mine: is not empty and was not written by geardyn' '$T/err'" "--force refusal names the directory and why"
+check "[ \"\$(tree_sum '$T/mine')\" = \"\$before\" ]" "--force refusal: directory byte-identical"
+"$BIN" report "$T/a1" >/dev/null 2>&1
+check "[ -s '$T/a1/index.html' ]" "report page in the sweep OUTDIR"
+touch "$T/a1/my-notes"
+before=$(tree_sum "$T/a1")
+"$BIN" sweep $Q -o "$T/a1" --force >/dev/null 2>"$T/err"
+check "[ $? -eq 2 ] && grep -q 'holds my-notes, which geardyn did not write' '$T/err'" "--force over a foreign file in a sweep OUTDIR: refused, named"
+check "[ \"\$(tree_sum '$T/a1')\" = \"\$before\" ]" "--force over a foreign file: byte-identical"
+rm "$T/a1/my-notes"
+before=$(tree_sum "$T/a1")
+(cd "$T/a1" && "$BIN" sweep $Q -o . --force >/dev/null 2>"$T/err")
+check "[ $? -eq 2 ] && grep -q '^geardyn: \.: is the current directory' '$T/err'" "--force -o .: refused"
+check "[ \"\$(tree_sum '$T/a1')\" = \"\$before\" ]" "--force -o .: untouched"
+"$BIN" sweep $Q -o / --force >/dev/null 2>&1
+check "[ $? -eq 2 ]" "--force -o /: refused"
+HOME=$T/a1 "$BIN" sweep $Q -o "$T/a1" --force >/dev/null 2>"$T/err"
+check "[ $? -eq 2 ] && grep -q 'home directory' '$T/err'" "--force -o \$HOME: refused"
+"$BIN" sweep $Q -o "$T/a1" --force >/dev/null
+check "[ $? -eq 0 ] && [ ! -e '$T/a1/index.html' ] && [ \$(wc -l < '$T/a1/sweep.csv') -eq 3 ]" "--force replaced a previous sweep OUTDIR and its report page"
+# -o a/b/c: missing parents created (mkdir -p), but only once the input has been accepted
+"$BIN" sweep $Q -o "$T/x/y/z" >/dev/null
+check "[ $? -eq 0 ] && [ -s '$T/x/y/z/sweep.csv' ]" "missing parents created"
+"$BIN" sweep $Q --set pair.face_width=-1 -o "$T/new/out" >/dev/null 2>&1
+check "[ $? -eq 2 ] && [ ! -e '$T/new' ]" "bad case with missing parents: nothing created"
 
 # continuation both: up and down branches, chains in parallel
 "$BIN" sweep $S --set pair.backlash=2e-6 $G -o "$T/c1" --continuation both --threads 2 --no-lyapunov >/dev/null

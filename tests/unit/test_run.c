@@ -402,7 +402,8 @@ static void resume_checks(int fmt) {
   }
 }
 
-/* an OUTDIR with results is refused (untouched) and replaced as a whole with force */
+/* an OUTDIR with results is refused (untouched) and replaced as a whole with force, but only
+   when it holds nothing geardyn did not write */
 static void refusal_and_force(void) {
   char dir[300], p[400], marker[400];
   snprintf(dir, sizeof dir, "%s/force", root);
@@ -420,21 +421,28 @@ static void refusal_and_force(void) {
   gdi_fs_read_all(p, &after, NULL, &err);
   GD_CHECK(before && after && strcmp(before, after) == 0);
   free(after);
+  /* force never removes what geardyn did not write: a foreign file refuses it, untouched */
+  GD_CHECK_STATUS(run_into(&c, dir, true, 0, NULL, &err), GD_EEXIST);
+  GD_CHECK(gdi_fs_exists(marker));
+  gdi_fs_read_all(p, &after, NULL, &err);
+  GD_CHECK(before && after && strcmp(before, after) == 0);
+  free(after);
+  remove(marker);
   GD_CHECK_STATUS(run_into(&c, dir, true, 0, NULL, &err), GD_OK);
   cJSON *j = load_json(dir);
   GD_CHECK_CLOSE(num(j, "run", "simulated_s", NULL), 0.006, 1e-12, 0);
   cJSON_Delete(j);
-  GD_CHECK(!gdi_fs_exists(marker)); /* the old directory went as a whole */
   free(before);
-  /* a file as OUTDIR, and a missing parent */
+  /* a file as OUTDIR; missing parents are created (mkdir -p) */
   GD_CHECK_STATUS(run_into(&c, p, true, 0, NULL, &err), GD_EIO);
   snprintf(p, sizeof p, "%s/no/such", root);
-  GD_CHECK_STATUS(run_into(&c, p, false, 0, NULL, &err), GD_EIO);
-  GD_CHECK(!gdi_fs_exists(p));
-  /* a case the model refuses creates nothing */
-  snprintf(p, sizeof p, "%s/badcase", root);
+  GD_CHECK_STATUS(run_into(&c, p, false, 0, NULL, &err), GD_OK);
+  GD_CHECK(gdi_fs_is_dir(p));
+  /* a case the model refuses creates nothing, not even the missing parents */
+  snprintf(p, sizeof p, "%s/new/badcase", root);
   c.pair.face_width = -1;
   GD_CHECK(run_into(&c, p, false, 0, NULL, &err) != GD_OK);
+  snprintf(p, sizeof p, "%s/new", root);
   GD_CHECK(!gdi_fs_exists(p));
 }
 

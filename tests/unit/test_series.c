@@ -220,12 +220,27 @@ static void outdir_checks(void) {
   GD_CHECK_STATUS(gdi_fs_check_outdir(p, false, &err), GD_OK); /* parent exists */
   GD_CHECK(!gdi_fs_exists(p));                                    /* and nothing created */
   snprintf(p, sizeof p, "%s/missing/new", dir);
-  GD_CHECK_STATUS(gdi_fs_check_outdir(p, true, &err), GD_EIO);
-  snprintf(p, sizeof p, "%s/summary.json", dir);
-  GD_CHECK_STATUS(gdi_fs_write_atomic(p, "{}\n", 3, &err), GD_OK);
+  GD_CHECK_STATUS(gdi_fs_check_outdir(p, true, &err), GD_OK);  /* parents created later */
+  GD_CHECK(!gdi_fs_exists(p));
+  char f[300];
+  snprintf(f, sizeof f, "%s/summary.json", dir);
+  GD_CHECK_STATUS(gdi_fs_write_atomic(f, "{}\n", 3, &err), GD_OK);
+  snprintf(p, sizeof p, "%s/missing/new", f);
+  GD_CHECK_STATUS(gdi_fs_check_outdir(p, false, &err), GD_EIO); /* an ancestor is a file */
   GD_CHECK_STATUS(gdi_fs_check_outdir(dir, false, &err), GD_EEXIST);
+  /* force: summary.json alone is not a geardyn OUTDIR; with case.yaml it is, unless a
+     file geardyn does not write lies beside them */
+  GD_CHECK_STATUS(gdi_fs_check_outdir(dir, true, &err), GD_EEXIST);
+  snprintf(p, sizeof p, "%s/case.yaml", dir);
+  GD_CHECK_STATUS(gdi_fs_write_atomic(p, "x: 1\n", 5, &err), GD_OK);
   GD_CHECK_STATUS(gdi_fs_check_outdir(dir, true, &err), GD_OK);
-  GD_CHECK_STATUS(gdi_fs_check_outdir(p, true, &err), GD_EIO); /* a file */
+  snprintf(p, sizeof p, "%s/notes.txt", dir);
+  GD_CHECK_STATUS(gdi_fs_write_atomic(p, "mine\n", 5, &err), GD_OK);
+  GD_CHECK_STATUS(gdi_fs_check_outdir(dir, true, &err), GD_EEXIST);
+  GD_CHECK(strstr(err.msg, "notes.txt") != NULL);
+  remove(p);
+  GD_CHECK_STATUS(gdi_fs_check_outdir(f, true, &err), GD_EIO); /* a file */
+  snprintf(p, sizeof p, "%s/summary.json", dir);
   /* the swap replaces the directory as a whole */
   char nd[320];
   GD_CHECK_STATUS(gdi_fs_make_sibling(dir, "tmp", nd, sizeof nd, &err), GD_OK);
