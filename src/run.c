@@ -440,7 +440,12 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
   int stop_code = GD_OK;
   char stop_msg[512] = "";
   double next_progress = wall0 + 0.5;
-  gd_state sa, sp;
+  /* sa: the scalars of the previous step end (the statistics' trapezoids need no more; its
+     q, v, a are not kept); serr: one error record for all steps (written only on failure) */
+  gd_state sa = *gd_sim_state(x.sim), sp;
+  gd_error serr = {0};
+  serr.warn = err ? err->warn : NULL;
+  serr.warn_ctx = err ? err->warn_ctx : NULL;
   while (n < nsteps) {
     if (opts->stop && *opts->stop) {
       stop_code = GD_EINTERRUPT;
@@ -448,10 +453,7 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
       break;
     }
     gdi_stats_before_step(&acc, (double)(n + 1) * dt, x.sim);
-    sa = *gd_sim_state(x.sim);
-    gd_error serr = {0};
-    serr.warn = err ? err->warn : NULL;
-    serr.warn_ctx = err ? err->warn_ctx : NULL;
+    gdi_state_scalars(&sa, gd_sim_state(x.sim));
     int src = gd_sim_step(x.sim, &serr);
     if (src != GD_OK) {
       /* divergence (or a failed Newton solve): stop at once, keep what is valid */
@@ -469,7 +471,11 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
     while (omega > 0 && (double)kp * period <= sb->t) {
       double tk = (double)kp * period;
       if (tk >= acc.from && tk > sa.t) {
-        gdi_state_at(x.sim, &sa, sb, tk, &sp);
+        /* inside the last step, so on its interpolant (the end state if that ever failed) */
+        if (gd_sim_interpolate(x.sim, tk, &sp) != GD_OK) {
+          sp = *sb;
+          sp.t = tk;
+        }
         gdi_state_row(&sp, row);
         if ((rc = gdi_writer_row(x.pc, row, err))) goto fail;
       }

@@ -27,26 +27,45 @@ void gdi_stats_before_step(gdi_stats *a, double t_next, const gd_sim *sim) {
   a->have_switches0 = 1;
 }
 
+void gdi_state_scalars(gd_state *dst, const gd_state *src) {
+  dst->t = src->t;
+  dst->T1 = src->T1;
+  dst->T2 = src->T2;
+  dst->k_m = src->k_m;
+  dst->p = src->p;
+  dst->h = src->h;
+  dst->mesh_force = src->mesh_force;
+  dst->dte = src->dte;
+  dst->contact = src->contact;
+  dst->load_high = src->load_high;
+}
+
+/* running extremes m = min(m, x), M = max(m, x) as compare-and-select (minsd/maxsd, and
+   minpd/maxpd over the DOF loops) instead of libm's fmin/fmax calls: a run stops at the
+   first non-finite state, so fmin's NaN rule is not needed (a NaN x leaves m as it is) */
+static inline double lo(double m, double x) { return x < m ? x : m; }
+static inline double hi(double m, double x) { return x > m ? x : m; }
+
 /* extremes over the states of the window (every nominal step end) */
 void gdi_stats_point(gdi_stats *a, const gd_state *s) {
   if (s->t < a->from) return;
   a->seen = 1;
   for (int i = 0; i < GD_NDOF; i++) {
-    a->disp_min[i] = fmin(a->disp_min[i], s->q[i]);
-    a->disp_max[i] = fmax(a->disp_max[i], s->q[i]);
-    a->vel_min[i] = fmin(a->vel_min[i], s->v[i]);
-    a->vel_max[i] = fmax(a->vel_max[i], s->v[i]);
+    a->disp_min[i] = lo(a->disp_min[i], s->q[i]);
+    a->disp_max[i] = hi(a->disp_max[i], s->q[i]);
+    a->vel_min[i] = lo(a->vel_min[i], s->v[i]);
+    a->vel_max[i] = hi(a->vel_max[i], s->v[i]);
   }
   double speed = fabs(s->v[GD_DOF_THX2]);
-  a->h_min = fmin(a->h_min, s->h);
-  a->h_max = fmax(a->h_max, s->h);
-  a->force_max = fmax(a->force_max, s->mesh_force);
-  a->speed_min = fmin(a->speed_min, speed);
-  a->speed_max = fmax(a->speed_max, speed);
-  a->T2_min = fmin(a->T2_min, s->T2);
-  a->T2_max = fmax(a->T2_max, s->T2);
-  a->dte_min = fmin(a->dte_min, s->dte);
-  a->dte_max = fmax(a->dte_max, s->dte);
+  a->h_min = lo(a->h_min, s->h);
+  a->h_max = hi(a->h_max, s->h);
+  a->force_max = hi(a->force_max, s->mesh_force);
+  a->speed_min = lo(a->speed_min, speed);
+  a->speed_max = hi(a->speed_max, speed);
+  a->T2_min = lo(a->T2_min, s->T2);
+  a->T2_max = hi(a->T2_max, s->T2);
+  a->dte_min = lo(a->dte_min, s->dte);
+  a->dte_max = hi(a->dte_max, s->dte);
 }
 
 /* weighted sample for the dte mean and variance (West 1979), stable for tiny fluctuations */

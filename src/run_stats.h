@@ -61,6 +61,10 @@ void gdi_stats_point(gdi_stats *a, const gd_state *s);
 /* one nominal step sa -> sb: time integrals and impact episodes */
 void gdi_stats_step(gdi_stats *a, const gd_state *sa, const gd_state *sb);
 
+/* copy the scalars of src (t, torques, mesh values, dte, flags) into dst, not q, v, a: what
+   gdi_stats_step reads of the previous state */
+void gdi_state_scalars(gd_state *dst, const gd_state *src);
+
 /* the results at the end of the run; end: the sim's counters then, static_force: N */
 void gdi_stats_finish(const gdi_stats *a, const gd_sim_stats *end, double static_force,
                       gdi_stats_result *out);
