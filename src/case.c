@@ -595,7 +595,6 @@ int gd_case_get_number(const gd_case *c, const char *key, double *value, gd_erro
 static int check_key(const gd_case *c, size_t i, gd_error *err) {
   const keydef *k = &keys[i];
   char where[GD_PATH_MAX + 64], allowed[200], got[40];
-  describe(k, allowed, sizeof allowed);
   switch (k->type) {
     case K_AUTO:
     case K_DOUBLE: {
@@ -626,6 +625,8 @@ static int check_key(const gd_case *c, size_t i, gd_error *err) {
     case K_ULONG:
       return GD_OK;
   }
+  describe(k, allowed, sizeof allowed); /* formatted only for the message (a sweep validates
+                                           every grid point's case) */
   GD_FAIL(err, GD_ERANGE, "%s: must be %s, got %s",
           gd_case_where(c, k->name, where, sizeof where), allowed, got);
 }
