@@ -188,19 +188,17 @@ int gd_sweep_validate(const gd_sweep_def *d, gd_error *err) {
     rc = gd_geometry_compute(&c, &geo, err);
     if (rc) return rc;
   }
-  /* the models of the base case and of the first and last grid points (a mesh table that
-     cannot be read or holds a bad row, a stiffness the grid makes unusable): refused here,
-     as a bad case, rather than as every point "failed" */
-  for (int k = 0; k < 3; k++) {
-    gd_case c = d->base;
-    if (k > 0) {
-      int rc = gd_sweep_point_case(d, k == 1 ? 0 : grid - 1, &c, err);
-      if (rc) return rc;
-    }
+  /* the models of the first and last grid points (a mesh table that cannot be read or holds
+     a bad row, a stiffness the grid makes unusable): refused here, as a bad case, rather than
+     as every point "failed". The base case itself is never run (every point overrides the
+     swept keys), so it is not built: each table build is serial work before the threads */
+  for (size_t k = 0; k < 2 && k < grid; k++) {
+    gd_case c;
+    int rc = gd_sweep_point_case(d, k == 0 ? 0 : grid - 1, &c, err);
+    if (rc) return rc;
     gd_model *m = gd_model_create(&c, err);
     if (!m) return err && err->code ? err->code : GD_EINVAL;
     gd_model_free(m);
-    if (grid == 1 && k == 1) break;
   }
   return GD_OK;
 }
