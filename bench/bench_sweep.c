@@ -41,35 +41,47 @@ static double run(const gd_sweep_def *d, const char *dir, int nthreads) {
   return (double)s.rows / (t1 - t0);
 }
 
-int main(void) {
-  /* the fixed sweep: 24 points of 0.3 s (30000 steps each), no Lyapunov re-runs */
+/* best-of-three points per second on 1 and on 2 threads of a fixed sweep of n points of
+   `duration` s each (steady state from half of it), no Lyapunov re-runs */
+static int measure(const char *label, int n, double duration, const char *out) {
   gd_sweep_def d;
   gd_sweep_def_default(&d);
   gd_error e = {0};
-  if (gd_case_set(&d.base, "solver.duration=0.3", &e) || gd_case_set(&d.base, "output.steady_state_from=0.15", &e) ||
-      gd_sweep_param_parse("mesh.stiffness_scale", "0.05:1:24", &d.param[0], &e)) {
+  char a[64], b[64], values[64];
+  snprintf(a, sizeof a, "solver.duration=%g", duration);
+  snprintf(b, sizeof b, "output.steady_state_from=%g", 0.5 * duration);
+  snprintf(values, sizeof values, "0.05:1:%d", n);
+  if (gd_case_set(&d.base, a, &e) || gd_case_set(&d.base, b, &e) ||
+      gd_sweep_param_parse("mesh.stiffness_scale", values, &d.param[0], &e)) {
     fprintf(stderr, "bench_sweep: %s\n", e.msg);
     return 1;
   }
   d.nparams = 1;
   d.lyapunov = false;
+  run(&d, out, 1); /* warm-up */
+  double p1 = 0, p2 = 0;
+  for (int i = 0; i < 3; i++) {
+    double x = run(&d, out, 1), y = run(&d, out, 2);
+    if (x < 0 || y < 0) return 1;
+    if (x > p1) p1 = x;
+    if (y > p2) p2 = y;
+  }
+  printf("sweep_%s_points_per_s_1thread %.2f\n", label, p1);
+  printf("sweep_%s_points_per_s_2threads %.2f\n", label, p2);
+  printf("sweep_%s_speedup_2threads %.3f\n", label, p2 / p1);
+  return 0;
+}
+
+int main(void) {
   char dir[] = "/tmp/geardyn-bench-sweep-XXXXXX";
   if (!mkdtemp(dir)) return 1;
   char out[64];
   snprintf(out, sizeof out, "%s/s", dir);
-  /* best of three runs each, after a warm-up */
-  run(&d, out, 1);
-  double p1 = 0, p2 = 0;
-  for (int i = 0; i < 3; i++) {
-    double a = run(&d, out, 1), b = run(&d, out, 2);
-    if (a < 0 || b < 0) return 1;
-    if (a > p1) p1 = a;
-    if (b > p2) p2 = b;
-  }
-  printf("sweep_points_per_s_1thread %.2f\n", p1);
-  printf("sweep_points_per_s_2threads %.2f\n", p2);
-  printf("sweep_speedup_2threads %.3f\n", p2 / p1);
+  /* short points (0.3 s, 30000 steps): the serial part (validation, files) weighs most; and
+     points of 3 s, closer to a real sweep's */
+  int rc = measure("short", 24, 0.3, out);
+  if (!rc) rc = measure("long", 8, 3.0, out);
   char cmd[128];
   snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
-  return system(cmd) == 0 ? 0 : 1;
+  return system(cmd) == 0 ? rc : 1;
 }
