@@ -30,6 +30,14 @@ enum { MAX_CASES = 32, PLOT_COLUMNS = 1100 };
 /* figure sizes in pixels: single plots and the stacked time-series pages */
 enum { FIG_W = 1200, FIG_H = 800, FIG_TALL_H = 1100 };
 
+/* decimation grid of the phase portraits: cells per pixel of the panel */
+#define PHASE_CELLS_PER_PIXEL 2.0
+/* a cell counts as covered after this many kept segments through it: the lines are thin
+   (0.6) and antialiased, so a pixel crossed once is drawn only partly; a region the
+   trajectory fills reads as solid in the full figure because many passes stack up there,
+   and four passes per half-pixel cell reproduce that (1 - (1 - a)^8 per pixel) */
+#define PHASE_DEPTH 4
+
 /* "geardyn: report: MESSAGE" on stderr */
 static void report_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 static void report_error(const char *fmt, ...) {
@@ -357,36 +365,45 @@ static void draw_phase(void *ctx) {
   plot_panel(0, 0, 1, 1);
   plot_axes ax = {xlo, xhi, ylo, yhi, xl, yl, NULL};
   plot_axes_draw(&ax);
-  /* the steady-state trajectory; the SVG keeps one point per 1/4 pixel of travel */
-  if (!plot_is_vector()) {
-    plot_line(i1 - i0, q + i0, uq, 0.0, v + i0, uv, voff, PLOT_DARKBLUE, 0.6);
-  } else {
-    double sx = 4.0 * FIG_W / (xhi - xlo), sy = 4.0 * FIG_H / (yhi - ylo);
-    size_t m = 0, i = i0;
-    while (i < i1) {
-      /* gather a chunk of points that move at least a quarter pixel */
-      double px = 0, py = 0;
-      m = 0;
-      for (; i < i1 && m < 2 * PLOT_COLUMNS; i++) {
-        double x = q[i] * uq.factor, y = (v[i] - voff) * uv.factor;
-        if (m > 0 && fabs(x - px) * sx < 1.0 && fabs(y - py) * sy < 1.0 && i + 1 < i1) continue;
-        d->dx[m] = q[i];
-        d->dy[m] = v[i];
-        px = x;
-        py = y;
-        m++;
-      }
-      plot_line(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_DARKBLUE, 0.6);
-      if (i < i1) i--; /* the next chunk starts at this chunk's last point */
-      if (m < 2) break;
+  /* the steady-state trajectory and the Poincaré dots, decimated to what a grid of two cells
+     per pixel of the panel can show (retraced cycles and filled regions cost only the cells
+     they cover); the same points go into the PNG and the SVG */
+  PLFLT vx0, vx1, vy0, vy1;
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  int nx = (int)ceil(PHASE_CELLS_PER_PIXEL * (vx1 - vx0) * FIG_W);
+  int ny = (int)ceil(PHASE_CELLS_PER_PIXEL * (vy1 - vy0) * FIG_H);
+  /* the window in SI units, as the data are */
+  double wx0 = xlo / uq.factor, wx1 = xhi / uq.factor;
+  double wy0 = ylo / uv.factor + voff, wy1 = yhi / uv.factor + voff;
+  plot_path path;
+  size_t cap = 4 * PLOT_COLUMNS;
+  if (plot_path_init(&path, wx0, wx1, wy0, wy1, nx, ny, PHASE_DEPTH, i1 - i0) == 0) {
+    while (!path.done) {
+      size_t m = plot_path_decimate(&path, i1 - i0, q + i0, v + i0, d->dx, d->dy, cap);
+      plot_runs(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_DARKBLUE, 0.6);
     }
+    plot_path_free(&path);
+  } else {
+    plot_line(i1 - i0, q + i0, uq, 0.0, v + i0, uv, voff, PLOT_DARKBLUE, 0.6);
   }
   /* the last 0.1 s of the run, over the whole trajectory */
   size_t j0 = row_at(&d->ts, d->c_t, d->t1 - f->seg);
   if (j0 < i0) j0 = i0;
   plot_line(i1 - j0, q + j0, uq, 0.0, v + j0, uv, voff, PLOT_LIGHTBLUE, 1.3);
-  /* the Poincaré samples */
-  if (d->pc.n > 0) plot_points(d->pc.n, d->pc.col[f->cq], uq, 0.0, d->pc.col[f->cv], uv, voff, PLOT_BLACK, 0.9);
+  /* the Poincaré samples: one dot per cell (a dot covers several cells) */
+  if (d->pc.n > 0) {
+    const double *pq = d->pc.col[f->cq], *pv = d->pc.col[f->cv];
+    if (plot_path_init(&path, wx0, wx1, wy0, wy1, nx, ny, PHASE_DEPTH, 0) == 0) {
+      for (size_t k = 0; k < d->pc.n; k += cap) {
+        size_t len = d->pc.n - k < cap ? d->pc.n - k : cap;
+        size_t m = plot_path_points(&path, len, pq + k, pv + k, d->dx, d->dy);
+        plot_points(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_BLACK, 0.9);
+      }
+      plot_path_free(&path);
+    } else {
+      plot_points(d->pc.n, pq, uq, 0.0, pv, uv, voff, PLOT_BLACK, 0.9);
+    }
+  }
   char seg_label[64], pc_label[64];
   snprintf(seg_label, sizeof seg_label, "the last %.2g s of the run", f->seg);
   snprintf(pc_label, sizeof pc_label, "Poincaré map (%zu points, one per drive period)", d->pc.n);

@@ -5,6 +5,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include <cJSON.h>
@@ -94,6 +95,63 @@ void plot_note(double fx, double fy, const char *text);
    xo, yo hold 2*columns values; returns how many were written. */
 size_t plot_decimate_minmax(size_t n, const double *x, const double *y, double xmin, double xmax,
                             size_t columns, double *xo, double *yo);
+
+/* ---- decimation of a trajectory drawn as a line (phase portraits) or as dots ----
+
+   The window [xmin, xmax] x [ymin, ymax] is cut into nx x ny cells (two per pixel, say).
+   Walking the trajectory, a point is kept only when it enters a new cell; the segment from
+   the previous kept point to it is drawn only if it adds something: it is dropped when
+   depth segments between the same two cells were drawn already, or when every cell it
+   passes through lies on depth segments drawn already (a limit cycle retraced thousands of
+   times, or the inside of a region the trajectory has filled, then costs only the cells it
+   covers; depth > 1 keeps the darkening of thin antialiased lines that overlap).
+   The polyline is broken where a segment is dropped. Every original point lies in a cell
+   that a kept segment passes through, i.e. within one cell of the figure drawn; segments
+   outside the window (clipped anyway) are dropped. Non-finite points break the line. A
+   degenerate axis (xmax <= xmin, or a bound not finite) has a single cell. */
+typedef struct plot_path {
+  double xmin, ymin, sx, sy;   /* cell (floor((x - xmin) sx), floor((y - ymin) sy)) */
+  int nx, ny;
+  int depth;                   /* how many kept segments a cell needs to count as covered */
+  uint8_t *cover;              /* nx * ny counts (up to depth) of kept segments per cell */
+  uint64_t *pairs;             /* open-addressing set of kept cell pairs (0: empty slot) */
+  uint8_t *paircount;          /* per slot, how many kept segments join that pair */
+  size_t nslots, npairs;
+  /* the walk, resumable across calls */
+  size_t i;                    /* next input point */
+  bool done;                   /* every point consumed and the last run written */
+  bool have;                   /* a stretch of finite points is under way */
+  bool moved;                  /* the stretch has left its first cell */
+  bool open;                   /* the pending point ends the run written last */
+  bool cin;                    /* the current cell lies in the window */
+  int ci, cj;                  /* the current cell */
+  double px, py;               /* pending point: the first one in the current cell */
+  double lx, ly;               /* the stretch's last point */
+} plot_path;
+
+/* set up p for a window and grid (nx, ny >= 1), depth (1 ... 255) and a trajectory of about
+   npoints points (sizes the set of cell pairs, capped); 0, or -1 when out of memory */
+int plot_path_init(plot_path *p, double xmin, double xmax, double ymin, double ymax, int nx,
+                   int ny, int depth, size_t npoints);
+void plot_path_free(plot_path *p);
+
+/* continue the line decimation of x[0..n), y[0..n) (the same arrays at every call) from
+   point p->i, writing at most cap (>= 4) entries to xo, yo: runs of points separated by
+   one NAN entry (in both); a run left open at the end of a call starts the next call's
+   output again, so that drawing each call's runs keeps the line connected. Returns the
+   entries written; call again until p->done. */
+size_t plot_path_decimate(plot_path *p, size_t n, const double *x, const double *y, double *xo,
+                          double *yo, size_t cap);
+
+/* dots: of x[0..n), y[0..n) keep the points whose cell holds fewer than depth dots kept
+   before (by this p, across calls); points outside the window are kept, non-finite ones
+   dropped. xo, yo hold n values; returns how many were written. */
+size_t plot_path_points(plot_path *p, size_t n, const double *x, const double *y, double *xo,
+                        double *yo);
+
+/* draw the runs of n entries (as plot_path_decimate writes them) as polylines */
+void plot_runs(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
+               plot_unit uy, double yoff, int colour, double width);
 
 /* range of v[i0..i1) (finite values only) in display units, widened by 5 % each side;
    a constant series gets a symmetric band around its value */

@@ -22,3 +22,10 @@ if(GD_BUILD_CLI)
     set_tests_properties(cli_${name} PROPERTIES LABELS cli TIMEOUT 900)
   endforeach()
 endif()
+
+# the report's trajectory decimation lives in cli/plot.c, which draws through PLplot
+if(TARGET test_plot_decimate)
+  target_sources(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli/plot.c)
+  target_include_directories(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+  target_link_libraries(test_plot_decimate PRIVATE PkgConfig::PLPLOT PkgConfig::CJSON)
+endif()
