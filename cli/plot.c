@@ -502,7 +502,7 @@ static size_t path_end_stretch(plot_path *p, double *xo, double *yo, size_t out)
     bool in = path_cell(p, p->px, p->py, &i, &j);
     if (!in || !cover_get(p, i, j)) {
       if (in) cover_set(p, i, j);
-      if (out > 0) PATH_EMIT((double)NAN, (double)NAN);
+      if (out > 0) PATH_EMIT(__builtin_nan(""), __builtin_nan(""));
       PATH_EMIT(p->px, p->py);
       if (p->lx != p->px || p->ly != p->py) PATH_EMIT(p->lx, p->ly);
     }
@@ -548,7 +548,7 @@ size_t plot_path_decimate(plot_path *p, size_t n, const double *x, const double 
     p->moved = true;
     if (path_keep(p, xv, yv, in, i, j)) {
       if (!p->open) {
-        if (out > 0) PATH_EMIT((double)NAN, (double)NAN);
+        if (out > 0) PATH_EMIT(__builtin_nan(""), __builtin_nan(""));
         PATH_EMIT(p->px, p->py);
       }
       PATH_EMIT(xv, yv);
@@ -601,7 +601,7 @@ void plot_runs(size_t n, const double *x, plot_unit ux, double xoff, const doubl
 
 void plot_range(const double *v, size_t i0, size_t i1, plot_unit u, double off, double *lo,
                 double *hi) {
-  double a = INFINITY, b = -INFINITY;
+  double a = HUGE_VAL, b = -HUGE_VAL;
   for (size_t i = i0; i < i1; i++) {
     double s = (v[i] - off) * u.factor;
     if (!isfinite(s)) continue;
