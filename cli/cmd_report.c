@@ -1092,6 +1092,29 @@ static bool same_dir(const char *a, const char *b) {
 
 /* ---- the command ---- */
 
+/* the columns case_figures and what it calls read (17 of 32 for the default observable;
+   a 100 s run's column is 16 MB): t, T1, T2, h, the six phase-portrait DOFs y1 z1 thx1 y2 z2
+   thx2 with their rates (dthx1 also gives the order spectrum's mean speed, dthx2 the speed
+   panels), and the spectra's signal, chosen as spectrum_figures chooses it. Keep this list in
+   step with them: a column left out is NULL in the series. Their count, each index once. */
+static size_t report_columns(const cJSON *analysis, int *cols) {
+  static const char *const used[] = {"t",  "T1", "T2",   "h",   "y1",  "z1",    "thx1", "y2",
+                                     "z2", "thx2", "dy1", "dz1", "dthx1", "dy2", "dz2", "dthx2"};
+  const cJSON *obs = report_json_pointer(analysis, "/spectrum/observable");
+  int cx = column(cJSON_IsString(obs) ? obs->valuestring : "dte");
+  if (cx < 0) cx = column("dte");
+  bool want[GD_COLUMNS] = {false};
+  for (size_t i = 0; i < sizeof used / sizeof used[0]; i++) {
+    int c = column(used[i]);
+    if (c >= 0) want[c] = true;
+  }
+  if (cx >= 0) want[cx] = true;
+  size_t n = 0;
+  for (int c = 0; c < GD_COLUMNS; c++)
+    if (want[c]) cols[n++] = c;
+  return n;
+}
+
 int cmd_report(int argc, char **argv) {
   const char *reportdir = NULL, *paper_file = NULL;
   const cli_opt own[] = {{"--output", "-o", NULL, &reportdir, NULL, "a directory"},
@@ -1196,18 +1219,24 @@ int cmd_report(int argc, char **argv) {
       exit_status = CLI_USAGE;
       break;
     }
-    /* both series read in full now: a damaged or truncated file is refused before drawing */
-    gd_error serr = {0};
-    if (gd_series_read(outdirs[k], "timeseries", &series[k], &serr) != GD_OK ||
-        gd_series_read(outdirs[k], "poincare", &samples[k], &serr) != GD_OK) {
-      report_error("%s: %s", outdirs[k], serr.msg);
-      exit_status = CLI_USAGE;
-      break;
-    }
+    /* analysis.json first: it names the spectra's observable, one of the columns read */
     snprintf(path, sizeof path, "%s/analysis.json", outdirs[k]);
     if (is_file(path)) {
       rc->analysis = read_json(path, msg, sizeof msg);
       if (!rc->analysis) report_warning("%s (its figures and values are skipped)", msg);
+    }
+    /* both series read now, the columns the figures use only: a damaged or truncated file
+       is refused before drawing */
+    int cols[GD_COLUMNS];
+    size_t ncols = report_columns(rc->analysis, cols);
+    gd_error serr = {0};
+    if (gd_series_read_columns(outdirs[k], "timeseries", cols, ncols, &series[k], &serr) !=
+            GD_OK ||
+        gd_series_read_columns(outdirs[k], "poincare", cols, ncols, &samples[k], &serr) !=
+            GD_OK) {
+      report_error("%s: %s", outdirs[k], serr.msg);
+      exit_status = CLI_USAGE;
+      break;
     }
   }
   /* the paper's values: the file given, else OUTDIR/../paper-values/NAME.json (the case's

@@ -135,10 +135,23 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   if (!gdi_fs_exists(pc_path))
     GD_FAIL(err, GD_EFORMAT, "%s: no poincare.csv: not a complete output directory of geardyn "
             "simulate", outdir);
+  /* only the columns used below (t, the observable, p, thx1; the Poincare samples: t and the
+     observable): a 100 s run's series is 32 columns of 16 MB each. Each index once (the
+     observable may be one of the others). */
+  int ts_cols[4], ps_cols[2];
+  size_t nts = 0, nps = 0;
+  const int ts_use[4] = {ic_t, ic_obs, ic_p, ic_th}, ps_use[2] = {ic_t, ic_obs};
+  for (int k = 0; k < 4; k++) {
+    bool seen = false;
+    for (size_t j = 0; j < nts; j++) seen = seen || ts_cols[j] == ts_use[k];
+    if (!seen) ts_cols[nts++] = ts_use[k];
+  }
+  for (int k = 0; k < 2; k++)
+    if (k == 0 || ps_use[k] != ps_use[0]) ps_cols[nps++] = ps_use[k];
   gd_series ts = {0}, ps = {0};
-  rc = gd_series_read(outdir, "timeseries", &ts, err);
+  rc = gd_series_read_columns(outdir, "timeseries", ts_cols, nts, &ts, err);
   if (rc != GD_OK) return rc;
-  rc = gd_series_read(outdir, "poincare", &ps, err);
+  rc = gd_series_read_columns(outdir, "poincare", ps_cols, nps, &ps, err);
   if (rc != GD_OK) {
     gd_series_free(&ts);
     return rc;

@@ -4,8 +4,11 @@
 
 #include <errno.h>
 #include <hdf5.h>
+#include <stdbool.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/types.h>
 
 #include "fsutil.h"
 
@@ -345,7 +348,27 @@ void gd_series_free(gd_series *s) {
   s->n = 0;
 }
 
-static int read_h5(const char *path, gd_series *out, gd_error *err) {
+/* the mask of the columns wanted; GD_EINVAL naming an index out of range or repeated */
+static int want_mask(const int *cols, size_t ncols, bool *want, gd_error *err) {
+  for (int c = 0; c < GD_COLUMNS; c++) want[c] = false;
+  if (ncols > 0 && !cols) GD_FAIL(err, GD_EINVAL, "gd_series_read_columns: cols is NULL");
+  for (size_t k = 0; k < ncols; k++) {
+    int c = cols[k];
+    if (c < 0 || c >= GD_COLUMNS)
+      GD_FAIL(err, GD_EINVAL, "gd_series_read_columns: cols[%zu] = %d: not a column index "
+              "(0 to %d)", k, c, GD_COLUMNS - 1);
+    if (want[c])
+      GD_FAIL(err, GD_EINVAL, "gd_series_read_columns: cols[%zu] = %d (%s): column listed "
+              "twice", k, c, col_name[c]);
+    want[c] = true;
+  }
+  return GD_OK;
+}
+
+/* every dataset is opened and its length checked (a file missing one, or of unequal
+   lengths, is refused whatever is asked for); only the wanted ones are read, each in full
+   (one dataset per column, so nothing else is touched) */
+static int read_h5(const char *path, const bool *want, gd_series *out, gd_error *err) {
   int ok = 1;
   size_t n = 0;
   h5_setup();
@@ -358,8 +381,8 @@ static int read_h5(const char *path, gd_series *out, gd_error *err) {
       hsize_t dim = 0;
       ok = fs >= 0 && H5Sget_simple_extent_ndims(fs) == 1 &&
            H5Sget_simple_extent_dims(fs, &dim, NULL) == 1 && (c == 0 || dim == n);
-      if (ok) {
-        n = (size_t)dim;
+      if (ok) n = (size_t)dim;
+      if (ok && want[c]) {
         out->col[c] = malloc(sizeof(double) * (n ? n : 1));
         ok = out->col[c] != NULL &&
              (n == 0 || H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT,
@@ -378,83 +401,121 @@ static int read_h5(const char *path, gd_series *out, gd_error *err) {
   return GD_OK;
 }
 
-static int read_csv(const char *path, gd_series *out, gd_error *err) {
-  char *text = NULL;
-  size_t len = 0;
-  int rc = gdi_fs_read_all(path, &text, &len, err);
-  if (rc) return rc;
+/* streamed, so that the text is never held whole (a 100 s run writes 1.5 GB of it): one
+   pass counts the rows, the second parses every number of every row (a malformed one is
+   refused whether wanted or not) and stores the wanted ones */
+static int read_csv(const char *path, const bool *want, gd_series *out, gd_error *err) {
+  FILE *f = fopen(path, "rb");
+  if (!f) GD_FAIL(err, GD_EIO, "%s: %s", path, strerror(errno));
+  char *line = NULL;
+  size_t cap = 0;
+  int rc = GD_OK;
+  size_t r = 0;
   /* the header must be exactly ours */
   char header[GD_COLUMNS * 24];
   size_t hl = 0;
   for (int c = 0; c < GD_COLUMNS; c++)
     hl += (size_t)snprintf(header + hl, sizeof header - hl, "%s%s[%s]", c ? "," : "",
                            col_name[c], col_unit[c]);
-  if (len < hl + 1 || strncmp(text, header, hl) != 0 || text[hl] != '\n') {
-    free(text);
-    GD_FAIL(err, GD_EFORMAT, "%s:1: header is not the geardyn column header", path);
+  ssize_t len = getline(&line, &cap, f);
+  if (len != (ssize_t)hl + 1 || strncmp(line, header, hl) != 0 || line[hl] != '\n') {
+    rc = ferror(f) ? gdi_fail(err, GD_EIO, "%s: read failed", path)
+                   : gdi_fail(err, GD_EFORMAT, "%s:1: header is not the geardyn column header",
+                              path);
+    goto out;
   }
-  /* count the rows, then parse each with strtod */
+  /* count the rows (newlines after the header) */
+  off_t data_at = ftello(f);
   size_t rows = 0;
-  for (size_t i = hl + 1; i < len; i++) rows += text[i] == '\n';
+  {
+    char buf[1 << 16];
+    size_t got;
+    while ((got = fread(buf, 1, sizeof buf, f)) > 0)
+      for (const char *q = buf; (q = memchr(q, '\n', (size_t)(buf + got - q))) != NULL; q++)
+        rows++;
+  }
+  if (ferror(f) || data_at < 0 || fseeko(f, data_at, SEEK_SET) != 0) {
+    rc = gdi_fail(err, GD_EIO, "%s: read failed", path);
+    goto out;
+  }
+  double *dst[GD_COLUMNS];
   for (int c = 0; c < GD_COLUMNS; c++) {
-    out->col[c] = malloc(sizeof(double) * (rows ? rows : 1));
-    if (!out->col[c]) {
-      free(text);
-      gd_series_free(out);
-      GD_FAIL(err, GD_ENOMEM, "%s: out of memory", path);
+    dst[c] = NULL;
+    if (!want[c]) continue;
+    dst[c] = out->col[c] = malloc(sizeof(double) * (rows ? rows : 1));
+    if (!dst[c]) {
+      rc = gdi_fail(err, GD_ENOMEM, "%s: out of memory", path);
+      goto out;
     }
   }
-  char *p = text + hl + 1, *end = text + len;
-  size_t r = 0;
-  while (p < end) {
+  /* each row: GD_COLUMNS numbers parsed with strtod, separated by commas, ended by a
+     newline (a last row without one is a truncated row) */
+  while ((len = getline(&line, &cap, f)) > 0) {
     if (r >= rows) goto bad; /* text after the last newline: a truncated row */
+    const char *p = line;
     for (int c = 0; c < GD_COLUMNS; c++) {
       char *q;
       errno = 0;
       double v = strtod(p, &q);
-      char want = c + 1 < GD_COLUMNS ? ',' : '\n';
-      if (q == p || *q != want || (errno == ERANGE && v != 0 && (v > 1 || v < -1))) goto bad;
-      out->col[c][r] = v;
+      char want_ch = c + 1 < GD_COLUMNS ? ',' : '\n';
+      if (q == p || *q != want_ch || (errno == ERANGE && v != 0 && (v > 1 || v < -1)))
+        goto bad;
+      if (dst[c]) dst[c][r] = v;
       p = q + 1;
     }
     r++;
   }
-  free(text);
+  if (ferror(f)) {
+    rc = gdi_fail(err, GD_EIO, "%s: read failed", path);
+    goto out;
+  }
   out->n = r;
-  return GD_OK;
+  goto out;
 bad:
-  free(text);
-  gd_series_free(out);
-  GD_FAIL(err, GD_EFORMAT, "%s:%zu: malformed or truncated row (want %d numbers)", path, r + 2,
-          GD_COLUMNS);
+  rc = gdi_fail(err, GD_EFORMAT, "%s:%zu: malformed or truncated row (want %d numbers)", path,
+                r + 2, GD_COLUMNS);
+out:
+  free(line);
+  fclose(f);
+  if (rc != GD_OK) gd_series_free(out);
+  return rc;
 }
 
-int gd_series_read(const char *outdir, const char *which, gd_series *out, gd_error *err) {
+int gd_series_read_columns(const char *outdir, const char *which, const int *cols,
+                           size_t ncols, gd_series *out, gd_error *err) {
   if (!outdir || !which || !out) GD_FAIL(err, GD_EINVAL, "gd_series_read: NULL argument");
   memset(out, 0, sizeof *out);
+  bool want[GD_COLUMNS];
+  int rc = want_mask(cols, ncols, want, err);
+  if (rc) return rc;
   char path[GD_PATH_MAX + 64];
-  int rc;
   if (strcmp(which, "timeseries") == 0) {
     /* HDF5 first, then CSV */
     if ((rc = gdi_path_join(path, sizeof path, outdir, "timeseries.h5", err))) return rc;
-    if (gdi_fs_exists(path)) return read_h5(path, out, err);
+    if (gdi_fs_exists(path)) return read_h5(path, want, out, err);
     if ((rc = gdi_path_join(path, sizeof path, outdir, "timeseries.csv", err))) return rc;
     /* neither file: say so (rather than "timeseries.csv: No such file"); GD_EIO as for any
        missing file */
     if (!gdi_fs_exists(path))
       GD_FAIL(err, GD_EIO, "%s: no timeseries.h5 or timeseries.csv: not a complete output "
               "directory of geardyn simulate", outdir);
-    return read_csv(path, out, err);
+    return read_csv(path, want, out, err);
   }
   if (strcmp(which, "poincare") == 0) {
     if ((rc = gdi_path_join(path, sizeof path, outdir, "poincare.csv", err))) return rc;
     if (!gdi_fs_exists(path))
       GD_FAIL(err, GD_EIO, "%s: no poincare.csv: not a complete output directory of geardyn "
               "simulate", outdir);
-    return read_csv(path, out, err);
+    return read_csv(path, want, out, err);
   }
   GD_FAIL(err, GD_EINVAL, "gd_series_read: which = \"%s\": allowed \"timeseries\", \"poincare\"",
           which);
+}
+
+int gd_series_read(const char *outdir, const char *which, gd_series *out, gd_error *err) {
+  int all[GD_COLUMNS];
+  for (int c = 0; c < GD_COLUMNS; c++) all[c] = c;
+  return gd_series_read_columns(outdir, which, all, GD_COLUMNS, out, err);
 }
 
 int gd_outdir_case(const char *outdir, gd_case *c, gd_error *err) {

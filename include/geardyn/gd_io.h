@@ -73,6 +73,17 @@ typedef struct gd_series {
 GD_API int gd_series_read(const char *outdir, const char *which, gd_series *out, gd_error *err);
 GD_API void gd_series_free(gd_series *s);
 
+/// Read only the columns cols[0..ncols-1] (indices in the column order above, in any order)
+/// of OUTDIR's series `which` ("timeseries" or "poincare"): out->n rows, out->col[c] holding
+/// n values for every listed c and NULL for every other column (ncols = 0 gives the row count
+/// alone). The file is checked as by gd_series_read (every HDF5 dataset present and of one
+/// length, every CSV number parsed), so what one refuses the other refuses. An index outside
+/// [0, GD_COLUMNS) or listed twice is GD_EINVAL naming it. Free with gd_series_free (which
+/// skips the NULL columns). gd_series_read is this call with every column.
+/// Nullable: cols (when ncols = 0), err.
+GD_API int gd_series_read_columns(const char *outdir, const char *which, const int *cols,
+                                  size_t ncols, gd_series *out, gd_error *err);
+
 /// Load OUTDIR/case.yaml into c (over the defaults).
 GD_API int gd_outdir_case(const char *outdir, gd_case *c, gd_error *err);
 

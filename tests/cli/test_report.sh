@@ -8,10 +8,11 @@ src="$2"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 # under LeakSanitizer: the font caches fontconfig and pango keep for PLplot's cairo text
-# are never freed by design; they are not geardyn's leaks
+# are never freed by design, nor what libltdl keeps of the drivers PLplot loads again after
+# each plend() (a run and a sweep reported together); they are not geardyn's leaks
 # (plus the shared tests/lsan.supp: a later suppressions= replaces an earlier one)
 { cat "$src/tests/lsan.supp" 2>/dev/null
-  printf 'leak:libfontconfig.so\nleak:libpango\nleak:libcairo\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\n'
+  printf 'leak:libfontconfig.so\nleak:libpango\nleak:libcairo\nleak:libglib\nleak:libgobject\nleak:libharfbuzz\nleak:libltdl.so\n'
 } > "$work/lsan.supp"
 export LSAN_OPTIONS="${LSAN_OPTIONS:+$LSAN_OPTIONS:}suppressions=$work/lsan.supp:print_suppressions=0"
 passed=0

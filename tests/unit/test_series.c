@@ -210,6 +210,141 @@ static void bad_files(void) {
   gdi_fs_remove_tree(dir);
 }
 
+/* write n generator rows into dir/name with the writer of fmt (as gd_run does: a .tmp file
+   moved into place) */
+static int write_rows(const char *dir, const char *name, int fmt, size_t n) {
+  char tmp[300], fin[300];
+  snprintf(tmp, sizeof tmp, "%s/%s.tmp", dir, name);
+  snprintf(fin, sizeof fin, "%s/%s", dir, name);
+  gd_error err = {0};
+  gdi_writer *w = gdi_writer_open(tmp, fmt, NULL, false, 0, 0, &err);
+  if (!w) return 0;
+  double row[GD_COLUMNS];
+  int ok = 1;
+  for (size_t r = 0; r < n; r++) {
+    fill(r, row, 0);
+    ok &= gdi_writer_row(w, row, &err) == GD_OK;
+  }
+  ok &= gdi_writer_close(w, &err) == GD_OK;
+  return ok && gdi_fs_rename(tmp, fin, &err) == GD_OK;
+}
+
+/* a subset read of `which` equals the full read bit for bit in the columns asked for (in the
+   order given, not sorted) and leaves every other column NULL */
+static void subset_matches(const char *dir, const char *which, size_t n) {
+  gd_error err = {0};
+  gd_series full, sub;
+  GD_CHECK_STATUS(gd_series_read(dir, which, &full, &err), GD_OK);
+  GD_CHECK(matches(&full, n, n, 0));
+  const int cols[] = {31, 0, 12, 25, 6, 13};
+  const size_t ncols = sizeof cols / sizeof cols[0];
+  GD_CHECK_STATUS(gd_series_read_columns(dir, which, cols, ncols, &sub, &err), GD_OK);
+  GD_CHECK_EQ_INT(sub.n, full.n);
+  int same = 1, nulls = 1;
+  for (int c = 0; c < GD_COLUMNS; c++) {
+    int asked = 0;
+    for (size_t k = 0; k < ncols; k++) asked |= cols[k] == c;
+    if (!asked) {
+      nulls &= sub.col[c] == NULL;
+      continue;
+    }
+    same &= sub.col[c] != NULL && full.col[c] != NULL &&
+            (n == 0 || memcmp(sub.col[c], full.col[c], n * sizeof(double)) == 0);
+  }
+  GD_CHECK(same);
+  GD_CHECK(nulls);
+  gd_series_free(&sub);
+  for (int c = 0; c < GD_COLUMNS; c++) GD_CHECK(sub.col[c] == NULL);
+  GD_CHECK_EQ_INT(sub.n, 0);
+  /* no column: the row count alone */
+  GD_CHECK_STATUS(gd_series_read_columns(dir, which, NULL, 0, &sub, &err), GD_OK);
+  GD_CHECK_EQ_INT(sub.n, n);
+  nulls = 1;
+  for (int c = 0; c < GD_COLUMNS; c++) nulls &= sub.col[c] == NULL;
+  GD_CHECK(nulls);
+  gd_series_free(&sub);
+  /* a single column, the last one */
+  const int last = GD_COLUMNS - 1;
+  GD_CHECK_STATUS(gd_series_read_columns(dir, which, &last, 1, &sub, &err), GD_OK);
+  GD_CHECK(sub.col[last] != NULL && sub.col[0] == NULL &&
+           (n == 0 || memcmp(sub.col[last], full.col[last], n * sizeof(double)) == 0));
+  gd_series_free(&sub);
+  gd_series_free(&full);
+}
+
+/* bad column lists: refused with GD_EINVAL naming the index, nothing allocated */
+static void subset_refused(const char *dir, const int *cols, size_t ncols, const char *named) {
+  gd_error err = {0};
+  gd_series s;
+  GD_CHECK_STATUS(gd_series_read_columns(dir, "timeseries", cols, ncols, &s, &err), GD_EINVAL);
+  GD_CHECK(strstr(err.msg, named) != NULL);
+  int nulls = s.n == 0;
+  for (int c = 0; c < GD_COLUMNS; c++) nulls &= s.col[c] == NULL;
+  GD_CHECK(nulls);
+}
+
+/* the column-selective reader in both formats, on both series */
+static void read_columns(void) {
+  char dir[256], p[400];
+  gd_error err = {0};
+  gd_series s;
+  /* HDF5: more than two chunks of rows; the Poincare samples (always CSV) beside it */
+  make_dir(dir, sizeof dir);
+  const size_t nh = 2 * 8192 + 77, np = 1234;
+  GD_CHECK(write_rows(dir, "timeseries.h5", GD_FORMAT_HDF5, nh));
+  GD_CHECK(write_rows(dir, "poincare.csv", GD_FORMAT_CSV, np));
+  subset_matches(dir, "timeseries", nh);
+  subset_matches(dir, "poincare", np);
+  /* bad indices */
+  const int out_hi[] = {3, GD_COLUMNS}, out_lo[] = {-1}, twice[] = {5, 7, 5};
+  subset_refused(dir, out_hi, 2, "cols[1] = 32");
+  subset_refused(dir, out_lo, 1, "cols[0] = -1");
+  subset_refused(dir, twice, 3, "cols[2] = 5 (thz1): column listed twice");
+  subset_refused(dir, NULL, 1, "cols is NULL");
+  /* a file missing a dataset not asked for is refused all the same */
+  snprintf(p, sizeof p, "%s/timeseries.h5", dir);
+  hid_t f = H5Fopen(p, H5F_ACC_RDWR, H5P_DEFAULT);
+  GD_CHECK(f >= 0 && H5Ldelete(f, "mesh_force", H5P_DEFAULT) >= 0);
+  if (f >= 0) H5Fclose(f);
+  const int t_only[] = {0};
+  GD_CHECK_STATUS(gd_series_read_columns(dir, "timeseries", t_only, 1, &s, &err), GD_EFORMAT);
+  GD_CHECK(s.col[0] == NULL);
+  gdi_fs_remove_tree(dir);
+
+  /* CSV: the text format, and an empty series */
+  make_dir(dir, sizeof dir);
+  const size_t nc = 2500;
+  GD_CHECK(write_rows(dir, "timeseries.csv", GD_FORMAT_CSV, nc));
+  subset_matches(dir, "timeseries", nc);
+  /* a malformed number in a column not asked for is refused, naming its line */
+  snprintf(p, sizeof p, "%s/timeseries.csv", dir);
+  char *text = NULL;
+  size_t len = 0;
+  GD_CHECK_STATUS(gdi_fs_read_all(p, &text, &len, &err), GD_OK);
+  char *line = text;
+  for (int k = 0; k < 4 && line; k++) line = strchr(line, '\n') ? strchr(line, '\n') + 1 : NULL;
+  char *comma = line;
+  for (int k = 0; k < 20 && comma; k++) comma = strchr(comma, ',') ? strchr(comma, ',') + 1 : NULL;
+  GD_CHECK(comma != NULL); /* the 21st number of data row 4, file line 5 */
+  if (comma) {
+    *comma = 'x';
+    FILE *g = fopen(p, "wb");
+    if (g) {
+      fwrite(text, 1, len, g);
+      fclose(g);
+    }
+    GD_CHECK_STATUS(gd_series_read_columns(dir, "timeseries", t_only, 1, &s, &err), GD_EFORMAT);
+    GD_CHECK(strstr(err.msg, "timeseries.csv:5:") != NULL);
+    GD_CHECK(s.col[0] == NULL);
+  }
+  free(text);
+  gdi_fs_remove_tree(dir);
+  make_dir(dir, sizeof dir);
+  GD_CHECK(write_rows(dir, "timeseries.csv", GD_FORMAT_CSV, 0));
+  subset_matches(dir, "timeseries", 0);
+  gdi_fs_remove_tree(dir);
+}
+
 /* the output-directory checks */
 static void outdir_checks(void) {
   char dir[256], p[400];
@@ -284,6 +419,7 @@ int main(void) {
   resume_cut(GD_FORMAT_HDF5);
   resume_cut(GD_FORMAT_CSV);
   bad_files();
+  read_columns();
   outdir_checks();
   return gd_test_summary();
 }
