@@ -3,13 +3,14 @@
 # test.sh: the README's test command. Sets up, builds and runs the whole suite:
 #   1. the optimised build with -Werror (preset ci), every test;
 #   2. the ASan+UBSan build (preset asan), every test;
-#   3. the libFuzzer targets (preset fuzz), a bounded run each;
-#   4. valgrind memcheck on the fast unit tests and a short simulate (scripts/valgrind.sh).
-# Each CTest stage ends with CTest's summary line; any failure stops the script non-zero.
+#   3. valgrind memcheck on the fast unit tests and a short simulate (scripts/valgrind.sh);
+#   4. the libFuzzer targets (preset fuzz), a bounded run each.
+# Each CTest stage ends with CTest's summary line, the last one too (SPEC.md §2); any failure
+# stops the script non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
 cmake --workflow --preset ci
 cmake --workflow --preset asan
-cmake --workflow --preset fuzz
 bash scripts/valgrind.sh build/ci
+cmake --workflow --preset fuzz
