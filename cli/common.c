@@ -3,6 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 
 #include <signal.h>
+#include <stdatomic.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,9 +20,26 @@ void cli_error(const char *fmt, ...) {
   va_end(ap);
 }
 
+/* each distinct warning once per process: a command may build the same model twice (checked
+   before the outputs are touched, then run), and a sweep's points share their warnings */
 void cli_warn(void *ctx, const char *message) {
+  enum { SEEN_MAX = 64 };
+  static unsigned long long seen[SEEN_MAX];
+  static int nseen;
+  static atomic_flag lock = ATOMIC_FLAG_INIT; /* sweeps warn from their threads */
   (void)ctx;
-  fprintf(stderr, "geardyn: warning: %s\n", message);
+  unsigned long long h = 1469598103934665603ULL; /* FNV-1a */
+  for (const unsigned char *p = (const unsigned char *)message; *p; p++)
+    h = (h ^ *p) * 1099511628211ULL;
+  while (atomic_flag_test_and_set(&lock)) {
+  }
+  int dup = 0;
+  for (int i = 0; i < nseen && !dup; i++) dup = seen[i] == h;
+  if (!dup) {
+    if (nseen < SEEN_MAX) seen[nseen++] = h;
+    fprintf(stderr, "geardyn: warning: %s\n", message);
+  }
+  atomic_flag_clear(&lock);
 }
 
 int cli_usage_error(const char *command, const char *fmt, ...) {

@@ -88,6 +88,42 @@ static void build_matrices(gd_model *m) {
   o->half_backlash = 0.5 * c->pair.backlash;
 }
 
+/* a step too long for what drives the pair is legal but gives an answer the case does not
+   mean: the mesh-stiffness period (z1 teeth per turn of gear 1), the STE period (ste_order per
+   turn) and the drive-torque period (2 pi / frequency) each want about 20 steps or more, so
+   that Newmark's period error (h^2 w^2 / 12, 0.2 % of the phase per period at 20 steps) and the
+   sampling of k_m(t) stay small; the paper's 1e-5 s gives 74 per mesh period */
+static void warn_resolution(const gd_model *m, gd_error *err) {
+  enum { STEPS_MIN = 20 };
+  const gd_case *c = &m->c;
+  double w1 = fabs(m->g.gear[0].initial_speed), dt = c->solver.dt;
+  char where[GD_PATH_MAX + 64];
+  if (c->mesh.model != GD_MESH_CONSTANT && w1 > 0.0) {
+    double period = 2.0 * M_PI / (w1 * (double)c->gear1.teeth);
+    if (period / dt < STEPS_MIN)
+      gdi_warn(err, "%s: %g s gives %.3g steps per mesh period (%.4g ms at the initial speed); "
+               "fewer than %d resolve the mesh-stiffness variation poorly",
+               gd_case_where(c, "solver.dt", where, sizeof where), dt, period / dt, 1e3 * period,
+               (int)STEPS_MIN);
+  }
+  if (c->mesh.ste_amplitude != 0.0 && c->mesh.ste_order > 0 && w1 > 0.0) {
+    double period = 2.0 * M_PI / (w1 * (double)c->mesh.ste_order);
+    if (period / dt < STEPS_MIN)
+      gdi_warn(err, "%s: %g s gives %.3g steps per period of the transmission error (order %d, "
+               "%.4g ms); fewer than %d resolve it poorly",
+               gd_case_where(c, "solver.dt", where, sizeof where), dt, period / dt,
+               c->mesh.ste_order, 1e3 * period, (int)STEPS_MIN);
+  }
+  if (c->drive.floating_torque != 0.0 && c->drive.frequency > 0.0) {
+    double period = 2.0 * M_PI / c->drive.frequency;
+    if (period / dt < STEPS_MIN)
+      gdi_warn(err, "%s: %g s gives %.3g steps per drive-torque period (%.4g ms); fewer than %d "
+               "resolve it poorly",
+               gd_case_where(c, "solver.dt", where, sizeof where), dt, period / dt,
+               1e3 * period, (int)STEPS_MIN);
+  }
+}
+
 gd_model *gd_model_create(const gd_case *c, gd_error *err) {
   if (!c) {
     gdi_fail(err, GD_EINVAL, "gd_model_create: case is NULL");
@@ -125,6 +161,7 @@ gd_model *gd_model_create(const gd_case *c, gd_error *err) {
     gd_model_free(m);
     return NULL;
   }
+  warn_resolution(m, err);
   return m;
 }
 

@@ -196,5 +196,16 @@ for opt in --set -o --output --force --checkpoint-every --resume --json --quiet;
   check "help simulate lists $opt" grep -q -- "$opt" "$work/help"
 done
 
+# a step that does not resolve the mesh period: a warning naming solver.dt (once, although the
+# model is built twice), exit 0, the run made; the paper's 1e-5 s gives none
+"$bin" simulate --set solver.dt=1e-3 --set solver.duration=0.05 -o "$work/dt" --quiet 2> "$work/dt.err"
+check "coarse dt exits 0" test $? -eq 0
+check "coarse dt runs" test -s "$work/dt/summary.json"
+check "coarse dt warns about the mesh period" grep -q "warning: .*solver.dt: 0.001 s gives 0.741 steps per mesh period" "$work/dt.err"
+check "coarse dt warns about the drive period" grep -q "steps per drive-torque period" "$work/dt.err"
+check "each warning once" test "$(grep -c 'per mesh period' "$work/dt.err")" -eq 1
+"$bin" simulate "${short[@]}" -o "$work/dt0" --quiet 2> "$work/dt0.err"
+check "the paper's dt warns nothing" test ! -s "$work/dt0.err"
+
 echo "$pass passed, $fail failed"
 test "$fail" -eq 0
