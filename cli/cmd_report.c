@@ -1129,6 +1129,17 @@ int cmd_report(int argc, char **argv) {
   cli_args_free(&args);
   if (prc != CLI_OK || ncases < 1) return prc == CLI_HELP_SHOWN ? CLI_OK : CLI_USAGE;
 
+  /* each directory once (the same one twice would give two sections under one name), and
+     -o a directory, not a file */
+  for (int k = 0; k < ncases; k++)
+    for (int j = 0; j < k; j++)
+      if (same_dir(outdirs[j], outdirs[k]))
+        return cli_usage_error("report", "%s: listed twice (as %s too); give each OUTDIR once",
+                               outdirs[k], outdirs[j]);
+  struct stat rst;
+  if (reportdir && stat(reportdir, &rst) == 0 && !S_ISDIR(rst.st_mode))
+    return cli_usage_error("report", "-o %s: exists and is not a directory", reportdir);
+
   /* sweep directories (sweep.yaml) apart from the simulate OUTDIRs */
   const char *sweepdirs[MAX_CASES] = {NULL};
   int nsweeps = 0, nruns = 0;
@@ -1152,6 +1163,16 @@ int cmd_report(int argc, char **argv) {
      SWEEPDIR, as by `geardyn report SWEEPDIR`), which links back */
   ncases = nruns;
   if (!reportdir) reportdir = outdirs[0];
+  {
+    /* the cases' page never goes into a sweep directory: its index.html is the sweep's page */
+    char p[2200];
+    snprintf(p, sizeof p, "%s/sweep.yaml", reportdir);
+    if (is_file(p)) {
+      report_error("%s: is a sweep directory, whose index.html is the sweep's own page; give "
+                   "another -o REPORTDIR", reportdir);
+      return CLI_USAGE;
+    }
+  }
   for (int j = 0; j < nsweeps; j++) {
     char p[2200];
     snprintf(p, sizeof p, "%s/sweep.csv", sweepdirs[j]);
@@ -1193,8 +1214,12 @@ int cmd_report(int argc, char **argv) {
     }
     snprintf(rc->figdir, sizeof rc->figdir, "figures/%s", rc->name);
     if (!is_dir(outdirs[k])) {
-      report_error("%s: no such output directory (run geardyn simulate CASE -o %s first)",
-                   outdirs[k], outdirs[k]);
+      if (access(outdirs[k], F_OK) == 0)
+        report_error("%s: not a directory (give the OUTDIR of geardyn simulate or sweep)",
+                     outdirs[k]);
+      else
+        report_error("%s: no such output directory (run geardyn simulate CASE -o %s first)",
+                     outdirs[k], outdirs[k]);
       exit_status = CLI_USAGE;
       break;
     }

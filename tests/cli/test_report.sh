@@ -151,6 +151,23 @@ mkdir -p "$work/half" && cp "$work/res/sweep k/sweep.yaml" "$work/half/"
 check "unfinished sweep beside a run exits 2" test $? -eq 2
 check "unfinished sweep named" grep -q "half: not a finished sweep" "$work/err6"
 check "unfinished sweep: nothing written" test ! -e "$work/rep6"
+# careless lists: an OUTDIR twice (also by another spelling), the cases' page into a sweep
+# directory without listing it, -o a file, a file for an OUTDIR; each exits 2, nothing written
+sum_before=$(cat "$work/res/sweep k/index.html" | md5sum)
+"$gd" report "$run" "$run/../cobem2023/" -o "$work/rep7" > /dev/null 2> "$work/err7"
+check "an OUTDIR twice exits 2" test $? -eq 2
+check "an OUTDIR twice is named" grep -q "listed twice" "$work/err7"
+check "an OUTDIR twice: nothing written" test ! -e "$work/rep7"
+"$gd" report "$run" -o "$work/res/sweep k" > /dev/null 2> "$work/err8"
+check "REPORTDIR a sweep directory exits 2" test $? -eq 2
+check "the sweep's own page is left as it was" test "$(cat "$work/res/sweep k/index.html" | md5sum)" = "$sum_before"
+echo x > "$work/afile"
+"$gd" report "$run" -o "$work/afile" > /dev/null 2> "$work/err9"
+check "-o a file exits 2" test $? -eq 2
+check "-o a file: the file is left as it was" test "$(cat "$work/afile")" = x
+"$gd" report "$run/summary.json" > /dev/null 2> "$work/err10"
+check "a file for an OUTDIR exits 2" test $? -eq 2
+check "a file for an OUTDIR is named as not a directory" grep -q "not a directory" "$work/err10"
 
 # the help lists every option the command takes
 "$gd" help report > "$work/help"
