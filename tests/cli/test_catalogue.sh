@@ -244,7 +244,7 @@ analyze|2|$W/no_poincare: no poincare.csv|$W/no_poincare
 analyze|2|$W/trunc_poincare/poincare.csv:[0-9]+: malformed or truncated row|$W/trunc_poincare
 analyze|2|$W/bad_summary/summary.json:[0-9]+: |$W/bad_summary
 report|2|report: $W/nonexistent: no such output directory|$W/nonexistent
-report|2|report: $W/afile: no such output directory|$W/afile
+report|2|report: $W/afile: not a directory|$W/afile
 report|2|report: $W/empty_dir: no summary.json|$W/empty_dir
 report|2|report: $W/no_summary: no summary.json|$W/no_summary
 report|2|report: $W/bad_summary/summary.json:1: not valid JSON|$W/bad_summary
