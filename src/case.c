@@ -702,8 +702,14 @@ int gd_case_set(gd_case *c, const char *assignment, gd_error *err) {
   size_t vlen = strlen(value);
   gd_case tmp = *c;
   int rc;
+  size_t bad = gdi_text_check(value, vlen);
   if (vlen == 0) {
     rc = assign(&tmp, &keys[i], "", 0, V_NULL, "--set", NULL, GD_ERANGE, GD_ERANGE, err);
+  } else if (bad < vlen) {
+    /* the same text rule as a case file's (and libfyaml never sees what can hang it) */
+    show(shown, assignment, klen);
+    rc = gdi_fail(err, GD_EINVAL, "--set: %s: the value holds byte 0x%02x, which is not UTF-8 "
+                  "text; give a number or a word", shown, (unsigned)(unsigned char)value[bad]);
   } else {
     struct fy_diag_cfg dc;
     fy_diag_cfg_default(&dc);
@@ -920,7 +926,7 @@ enum { CASE_FILE_MAX = 4 << 20 };
 
 /* offset of the first byte that is a control character (other than tab, newline, carriage
    return) or not well-formed UTF-8; len if there is none */
-static size_t text_check(const char *s, size_t len) {
+size_t gdi_text_check(const char *s, size_t len) {
   const unsigned char *u = (const unsigned char *)s;
   size_t i = 0;
   while (i < len) {
@@ -930,8 +936,10 @@ static size_t text_check(const char *s, size_t len) {
       i++;
       continue;
     }
-    /* a multi-byte sequence: lead byte, then 1..3 continuation bytes, no overlong forms */
-    size_t n = ch >= 0xf0 && ch <= 0xf4 ? 3 : ch >= 0xe0 ? 2 : ch >= 0xc2 && ch <= 0xdf ? 1 : 0;
+    /* a multi-byte sequence: lead byte, then 1..3 continuation bytes, no overlong forms;
+       0xf5..0xff never lead (the old 5- and 6-byte forms: libfyaml 0.7 loops for ever on a
+       truncated one after a '%', found by fuzz_case) */
+    size_t n = ch >= 0xf0 ? (ch <= 0xf4 ? 3 : 0) : ch >= 0xe0 ? 2 : ch >= 0xc2 ? 1 : 0;
     if (n == 0) return i;
     for (size_t j = 1; j <= n; j++)
       if (i + j >= len || (u[i + j] & 0xc0) != 0x80) return i;
@@ -1000,7 +1008,7 @@ int gd_case_load(gd_case *c, const char *path, gd_error *err) {
   }
 
   /* text must be UTF-8 without control bytes (libfyaml drops some silently) */
-  size_t bad = text_check(buf, len);
+  size_t bad = gdi_text_check(buf, len);
   if (bad < len) {
     int line = 1;
     for (size_t i = 0; i < bad; i++) line += buf[i] == '\n';

@@ -25,6 +25,10 @@ void gdi_warn(gd_error *err, const char *fmt, ...) __attribute__((format(printf,
    (each thread may run its own simulation, table build or analysis) */
 void gdi_gsl_errors_off(void);
 
+/* the index where s stops being UTF-8 text without control bytes (tab, LF, CR allowed), len
+   if it never does: every YAML text is checked with it before libfyaml sees it (case.c) */
+size_t gdi_text_check(const char *s, size_t len);
+
 #define GD_FAIL(err, code, ...) return gdi_fail((err), (code), __VA_ARGS__)
 
 #endif

@@ -651,9 +651,22 @@ int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
   if (rc) return rc;
   if (!gdi_fs_exists(path))
     GD_FAIL(err, GD_EIO, "%s: no sweep here (sweep.yaml missing); nothing to resume", outdir);
+  /* read whole and checked as text first (libfyaml 0.7 can loop for ever on some invalid
+     UTF-8), then parsed from memory */
+  char *ytext = NULL; /* borrowed by the document: freed after it */
+  size_t ylen = 0;
+  rc = gdi_fs_read_all(path, &ytext, &ylen, err);
+  if (rc) return rc;
+  if (gdi_text_check(ytext, ylen) < ylen) {
+    free(ytext);
+    GD_FAIL(err, GD_EFORMAT, "%s: not UTF-8 text: not a sweep.yaml geardyn wrote", path);
+  }
   struct fy_parse_cfg cfg = {.flags = FYPCF_QUIET};
-  struct fy_document *doc = fy_document_build_from_file(&cfg, path);
-  if (!doc) GD_FAIL(err, GD_EFORMAT, "%s: not a readable YAML file", path);
+  struct fy_document *doc = fy_document_build_from_string(&cfg, ytext, ylen);
+  if (!doc) {
+    free(ytext);
+    GD_FAIL(err, GD_EFORMAT, "%s: not a readable YAML file", path);
+  }
   struct fy_node *root = fy_document_root(doc);
   gd_sweep_def_default(d);
   rc = GD_OK;
@@ -663,6 +676,7 @@ int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
   if (!ver || strcmp(ver, "1") != 0 || !params || !fy_node_is_sequence(params) || !cnode ||
       !fy_node_is_mapping(cnode)) {
     fy_document_destroy(doc);
+    free(ytext);
     GD_FAIL(err, GD_EFORMAT, "%s: not a geardyn sweep definition (geardyn_sweep: 1, params, case)",
             path);
   }
@@ -728,6 +742,7 @@ int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
     if (!rc && src) snprintf(d->base.source, sizeof d->base.source, "%s", src);
   }
   fy_document_destroy(doc);
+  free(ytext);
   return rc;
 }
 

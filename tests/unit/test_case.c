@@ -222,6 +222,10 @@ static void test_set_errors(void) {
   set_refused("slices=3", GD_EINVAL, "--set: slices: not a section.key path");
   set_refused("mesh.slices", GD_EINVAL, "--set: \"mesh.slices\": expected section.key=value");
   set_refused("=3", GD_EINVAL, "--set: \"=3\": expected section.key=value");
+  /* a value that is not UTF-8 text is refused before libfyaml (which loops for ever on this
+     one, a truncated 6-byte lead after a '%') */
+  set_refused("pair.backlash=%\xfd\xbf\xbf", GD_EINVAL, "--set: pair.backlash: the value holds byte 0xfd, which is not UTF-8 text");
+  set_refused("pair.backlash=1\x01", GD_EINVAL, "--set: pair.backlash: the value holds byte 0x01, which is not UTF-8 text");
   set_refused("pair.face_width=.nan", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got .nan");
   set_refused("pair.face_width=-.inf", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got -.inf");
   set_refused("pair.face_width=1e999", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got 1e999");
@@ -277,6 +281,12 @@ static void test_file_errors(void) {
   FILE_REFUSED("nul.yaml", "pair:\n  face_width: 0.1\n\0\1\2garbage", GD_EFORMAT, 3, "binary data", NULL);
   FILE_REFUSED("utf8.yaml", "pair:\n  face_width: 0.1\nmesh: \xff\xfe\x01\n", GD_EFORMAT, 3, "binary data (byte 0xff)", NULL);
   FILE_REFUSED("ctrl.yaml", "pair:\n  face_width: 0.1\x01\n", GD_EFORMAT, 2, "binary data (byte 0x01)", NULL);
+  /* bytes 0xf5..0xff never start a UTF-8 sequence, even followed by continuation bytes (the
+     old 5- and 6-byte forms); libfyaml 0.7 loops for ever on "%\xfd\xbf\xbf" (fuzz_case) */
+  FILE_REFUSED("lead_fd.yaml", "%\xfd\xbf\xbf", GD_EFORMAT, 1, "binary data (byte 0xfd)", NULL);
+  FILE_REFUSED("lead_f8.yaml", "pair:\n%\xf8\xbf\xbf", GD_EFORMAT, 2, "binary data (byte 0xf8)", NULL);
+  FILE_REFUSED("lead_f5.yaml", "a: \xf5\x80\x80\x80\n", GD_EFORMAT, 1, "binary data (byte 0xf5)", NULL);
+  FILE_REFUSED("lead_c1.yaml", "a: \xc1\xbf\n", GD_EFORMAT, 1, "binary data (byte 0xc1)", NULL);
   /* well-formed UTF-8 passes the check and reaches the key check */
   FILE_REFUSED("greek.yaml", "pair:\n  \xce\xb2: 15\n", GD_EFORMAT, 2, "pair.?", "unknown key");
 
