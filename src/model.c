@@ -97,31 +97,24 @@ static void warn_resolution(const gd_model *m, gd_error *err) {
   enum { STEPS_MIN = 20 };
   const gd_case *c = &m->c;
   double w1 = fabs(m->g.gear[0].initial_speed), dt = c->solver.dt;
+  struct {
+    bool on;
+    double period; /* s */
+    const char *what;
+  } p[3] = {
+      {c->mesh.model != GD_MESH_CONSTANT && w1 > 0.0,
+       2.0 * M_PI / (w1 * (double)c->gear1.teeth), "mesh period at the initial speed"},
+      {c->mesh.ste_amplitude != 0.0 && c->mesh.ste_order > 0 && w1 > 0.0,
+       2.0 * M_PI / (w1 * (double)c->mesh.ste_order), "period of the transmission error"},
+      {c->drive.floating_torque != 0.0 && c->drive.frequency > 0.0,
+       2.0 * M_PI / c->drive.frequency, "drive-torque period"},
+  };
   char where[GD_PATH_MAX + 64];
-  if (c->mesh.model != GD_MESH_CONSTANT && w1 > 0.0) {
-    double period = 2.0 * M_PI / (w1 * (double)c->gear1.teeth);
-    if (period / dt < STEPS_MIN)
-      gdi_warn(err, "%s: %g s gives %.3g steps per mesh period (%.4g ms at the initial speed); "
-               "fewer than %d resolve the mesh-stiffness variation poorly",
-               gd_case_where(c, "solver.dt", where, sizeof where), dt, period / dt, 1e3 * period,
-               (int)STEPS_MIN);
-  }
-  if (c->mesh.ste_amplitude != 0.0 && c->mesh.ste_order > 0 && w1 > 0.0) {
-    double period = 2.0 * M_PI / (w1 * (double)c->mesh.ste_order);
-    if (period / dt < STEPS_MIN)
-      gdi_warn(err, "%s: %g s gives %.3g steps per period of the transmission error (order %d, "
-               "%.4g ms); fewer than %d resolve it poorly",
-               gd_case_where(c, "solver.dt", where, sizeof where), dt, period / dt,
-               c->mesh.ste_order, 1e3 * period, (int)STEPS_MIN);
-  }
-  if (c->drive.floating_torque != 0.0 && c->drive.frequency > 0.0) {
-    double period = 2.0 * M_PI / c->drive.frequency;
-    if (period / dt < STEPS_MIN)
-      gdi_warn(err, "%s: %g s gives %.3g steps per drive-torque period (%.4g ms); fewer than %d "
-               "resolve it poorly",
-               gd_case_where(c, "solver.dt", where, sizeof where), dt, period / dt,
-               1e3 * period, (int)STEPS_MIN);
-  }
+  for (int k = 0; k < 3; k++)
+    if (p[k].on && p[k].period / dt < STEPS_MIN)
+      gdi_warn(err, "%s: %g s gives %.3g steps per %s (%.4g ms); fewer than %d resolve it poorly",
+               gd_case_where(c, "solver.dt", where, sizeof where), dt, p[k].period / dt,
+               p[k].what, 1e3 * p[k].period, (int)STEPS_MIN);
 }
 
 gd_model *gd_model_create(const gd_case *c, gd_error *err) {

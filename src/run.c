@@ -471,11 +471,7 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
     while (omega > 0 && (double)kp * period <= sb->t) {
       double tk = (double)kp * period;
       if (tk >= acc.from && tk > sa.t) {
-        /* inside the last step, so on its interpolant (the end state if that ever failed) */
-        if (gd_sim_interpolate(x.sim, tk, &sp) != GD_OK) {
-          sp = *sb;
-          sp.t = tk;
-        }
+        gdi_state_at(x.sim, sb, tk, &sp);
         gdi_state_row(&sp, row);
         if ((rc = gdi_writer_row(x.pc, row, err))) goto fail;
       }

@@ -143,33 +143,9 @@ void gdi_stats_finish(const gdi_stats *a, const gd_sim_stats *end, double static
                                                : 0.0;
 }
 
-/* cubic Hermite of (x0, d0) at t0 and (x1, d1) at t1, at t */
-static double hermite(double t0, double t1, double x0, double x1, double d0, double d1,
-                      double t) {
-  double h = t1 - t0, s = (t - t0) / h, s2 = s * s, s3 = s2 * s;
-  return (2 * s3 - 3 * s2 + 1) * x0 + (s3 - 2 * s2 + s) * h * d0 + (-2 * s3 + 3 * s2) * x1 +
-         (s3 - s2) * h * d1;
-}
-
-void gdi_state_at(const gd_sim *sim, const gd_state *sa, const gd_state *sb, double t,
-                  gd_state *out) {
+void gdi_state_at(const gd_sim *sim, const gd_state *sb, double t, gd_state *out) {
   if (gd_sim_interpolate(sim, t, out) == GD_OK) return;
-  /* a zero-length step (cannot happen for nominal steps) gives its end state */
-  double span = sb->t - sa->t;
-  double s = span > 0 ? (t - sa->t) / span : 1.0;
-  *out = s < 0.5 ? *sa : *sb;
+  /* t outside the last step (not a caller's case): its end state, at t */
+  *out = *sb;
   out->t = t;
-  for (int i = 0; i < GD_NDOF; i++) {
-    if (span > 0) {
-      out->q[i] = hermite(sa->t, sb->t, sa->q[i], sb->q[i], sa->v[i], sb->v[i], t);
-      out->v[i] = hermite(sa->t, sb->t, sa->v[i], sb->v[i], sa->a[i], sb->a[i], t);
-    }
-    out->a[i] = sa->a[i] + s * (sb->a[i] - sa->a[i]);
-  }
-  out->T1 = sa->T1 + s * (sb->T1 - sa->T1);
-  out->k_m = sa->k_m + s * (sb->k_m - sa->k_m);
-  out->p = sa->p + s * (sb->p - sa->p);
-  out->h = sa->h + s * (sb->h - sa->h);
-  out->mesh_force = sa->mesh_force + s * (sb->mesh_force - sa->mesh_force);
-  out->dte = sa->dte + s * (sb->dte - sa->dte);
 }

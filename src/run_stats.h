@@ -69,11 +69,8 @@ void gdi_state_scalars(gd_state *dst, const gd_state *src);
 void gdi_stats_finish(const gdi_stats *a, const gd_sim_stats *end, double static_force,
                       gdi_stats_result *out);
 
-/* the state at t in [sa.t, sb.t] (a Poincaré sample, never the nearest sample): the sim's
-   own interpolant on its last accepted step, or, when the nominal step was split into
-   sub-steps that t is not in, cubic Hermite on the nominal ends (q with v, v with a) and
-   linear for the derived quantities */
-void gdi_state_at(const gd_sim *sim, const gd_state *sa, const gd_state *sb, double t,
-                  gd_state *out);
+/* the state at t inside the last step, which ended in state sb (a Poincaré sample, never
+   the nearest sample): the sim's own interpolant on its sub-steps (gd_sim_interpolate) */
+void gdi_state_at(const gd_sim *sim, const gd_state *sb, double t, gd_state *out);
 
 #endif

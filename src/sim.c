@@ -1203,10 +1203,14 @@ static void accept(gd_sim *s, double t1) {
   st->stats.steps++;
   s->nh++;
   if (s->h0 + s->nh >= HIST_CAP) {
-    /* full: keep the last point only */
-    s->hist[0] = s->hist[s->h0 + s->nh - 1];
+    /* full (hundreds of sub-steps in one nominal step): keep the step's first point and the
+       last, so that gd_sim_interpolate still covers the whole step, by one cubic over the
+       sub-steps dropped */
+    hist_point first = s->hist[s->h0];
+    s->hist[1] = s->hist[s->h0 + s->nh - 1];
+    s->hist[0] = first;
     s->h0 = 0;
-    s->nh = 1;
+    s->nh = 2;
   }
 }
 

@@ -343,7 +343,7 @@ int gd_sweep_point(const gd_sweep_def *d, size_t row, const double *start_q,
       gd_model_free(m);
       return gdi_fail(err, GD_EINTERRUPT, "sweep: interrupted");
     }
-    prev = *st;
+    gdi_state_scalars(&prev, st); /* what gdi_stats_step reads of it */
     int src = gd_sim_step(s, &e);
     nstep++;
     if (src != GD_OK) {
@@ -356,7 +356,7 @@ int gd_sweep_point(const gd_sweep_def *d, size_t row, const double *start_q,
     /* every drive-period boundary crossed by this step: a sample and the continuation state */
     while (isfinite(period) && (double)kb * period <= st->t) {
       double tb = (double)kb * period;
-      gdi_state_at(s, &prev, st, tb, &tmp);
+      gdi_state_at(s, st, tb, &tmp);
       if (tb >= from && np < cap) poincare_row(&tmp, pc + (np++) * (1 + GD_SWEEP_NOBS));
       fin = tmp;
       kb++;
