@@ -11,6 +11,7 @@
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_spline.h>
 #include <math.h>
+#include <stddef.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -49,9 +50,12 @@ static inline double hsum2(v2d x) { return x[0] + x[1]; }
 
 /* one accepted (sub)step end: enough for the cubic Hermite interpolant */
 typedef struct hist_point {
+  /* the step moves these in 16-byte pairs: 16-byte aligned (in the slots of the calloc'd
+     history too, the size being a multiple of 16), so that no access splits a cache line */
+  _Alignas(16) double q[GD_NDOF];
+  double v[GD_NDOF], a[GD_NDOF]; /* v relative rates */
   double t;
-  double q[GD_NDOF], v[GD_NDOF], a[GD_NDOF]; /* v relative rates */
-  double T2;                                 /* load torque during the sub-step ending here */
+  double T2; /* load torque during the sub-step ending here */
 } hist_point;
 
 /* everything that evolves: saved and restored as plain bytes */
@@ -60,7 +64,8 @@ typedef struct sim_dyn {
   unsigned size;
   double t;                /* s */
   long long n;             /* index of the nominal grid point at or before t */
-  double q[GD_NDOF];       /* thx: phi, relative to the rigid rolling */
+  _Alignas(16) double q[GD_NDOF]; /* thx: phi, relative to the rigid rolling (q, v, a, a_prev
+                                     16-byte aligned, as in hist_point) */
   double v[GD_NDOF];       /* thx: relative rate phi' */
   double a[GD_NDOF];
   double a_prev[GD_NDOF];  /* acceleration at the start of the last accepted sub-step (with the
@@ -113,13 +118,14 @@ typedef struct jac_level {
   double bd[2][2];   /* the tilt diagonal of B, M + h/2 C + h^2/4 K, per gear (thy, thz) */
   double cj[2], cj2[2]; /* h/2 J and (h/2)^2 J per gear */
   double vu_plain;   /* V.u over the rows without the tilt blocks */
-  double ibd[GD_NDOF];
+  _Alignas(16) double ibd[GD_NDOF];
   double u[GD_NDOF]; /* ibd V: B^-1 V without the gyroscopic blocks */
 } jac_level;
 
 struct gd_sim {
   /* hot constants first, contiguous */
-  double M[GD_NDOF], C[GD_NDOF], K[GD_NDOF], V[GD_NDOF], F0[GD_NDOF];
+  _Alignas(16) double M[GD_NDOF];
+  double C[GD_NDOF], K[GD_NDOF], V[GD_NDOF], F0[GD_NDOF];
   double Vd[GD_NDOF];              /* V with the tilt rows (thy, thz) zeroed */
   double rscale[GD_NDOF];          /* residual weights: 1 for forces, 1/rb for moments */
   double qscale[GD_NDOF];          /* displacement weights: 1 for m, rb for rad */
@@ -157,7 +163,8 @@ struct gd_sim {
   size_t sch_n;
   /* state */
   sim_dyn st;
-  gd_state out;                    /* the current state */
+  _Alignas(16) char out_lead[8];   /* places out.q (after out.t) on a 16-byte boundary */
+  gd_state out;                    /* the current state (its q, v, a 16-byte aligned: asserted) */
   mesh_eval out_me;                /* the mesh of the last trial step of gd_sim_step */
   hist_point *hist;
   size_t h0, nh;                   /* the points of the last step: hist[h0 .. h0 + nh - 1] */
@@ -1170,6 +1177,10 @@ void gd_sim_free(gd_sim *s) {
   free(s);
 }
 
+_Static_assert(sizeof(hist_point) % 16 == 0 && offsetof(gd_sim, out.q) % 16 == 0 &&
+                   offsetof(gd_sim, out.v) % 16 == 0 && offsetof(gd_sim, out.a) % 16 == 0,
+               "the step's 16-byte pairs must be aligned");
+
 const gd_state *gd_sim_state(const gd_sim *s) { return s ? &s->out : NULL; }
 
 void gd_sim_get_stats(const gd_sim *s, gd_sim_stats *out) {
@@ -1305,6 +1316,81 @@ static inline int extrapolate(const gd_sim *s, double h) {
   return fabs(h - s->st.h_prev) <= 1e-9 * h;
 }
 
+/* the nominal step's fast path: one trial over the whole step from a grid point, without a
+   load schedule; when it is accepted as it is (no contact change, no load threshold crossed,
+   converged) it is committed here with the public state written alongside the sim's own, and
+   1 is returned. Otherwise 0, with the trial's status in *rc and its end in next_slot(s) and
+   out_me, which the general loop of gd_sim_step takes as its first trial (the same call) */
+static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *err) {
+  sim_dyn *st = &s->st;
+  hist_point *tp = next_slot(s);
+  mesh_eval *const me = &s->out_me;
+  *rc = newmark(s, st->t, target, n1, st->q, st->v, st->a, st->a_prev,
+                extrapolate(s, target - st->t), st->T2, tp->q, tp->v, tp->a, me);
+  if (*rc != GD_OK) return 0;
+  if (s->b > 0.0 && contact_state(s, me->p) != st->contact) return 0;
+  if (!st->sliding) {
+    double se = s->sigma2 * (s->w[1] + tp->v[GD_DOF_THX2]);
+    if (st->load_high ? se < s->thr_down : se > s->thr_up) return 0;
+  }
+  /* commit (accept(), with the public q, v, a from the same loads; there is room in the
+     history for this point: gd_sim_step keeps HIST_ROOM slots free) */
+  gd_state *o = &s->out;
+  const double h = target - st->t;
+  memcpy(st->a_prev, st->a, sizeof st->a_prev);
+  st->h_prev = h;
+  if (st->sliding) st->stats.sliding_time += h;
+  for (int i = 0; i < GD_NDOF; i += 2) {
+    double x[2], y[2], z[2];
+    memcpy(x, tp->q + i, sizeof x);
+    memcpy(y, tp->v + i, sizeof y);
+    memcpy(z, tp->a + i, sizeof z);
+    memcpy(st->q + i, x, sizeof x);
+    memcpy(st->v + i, y, sizeof y);
+    memcpy(st->a + i, z, sizeof z);
+    memcpy(o->q + i, x, sizeof x);
+    memcpy(o->v + i, y, sizeof y);
+    memcpy(o->a + i, z, sizeof z);
+  }
+  st->t = target;
+  tp->t = target;
+  tp->T2 = st->T2;
+  st->stats.steps++;
+  s->nh++;
+  st->n = n1;
+  if (!(fabs(me->p) <= 1e-3)) {
+    *rc = diverged(s, me, err);
+    return 1;
+  }
+  const unsigned long long switches0 = st->stats.load_switches;
+  if (st->sliding) {
+    /* the law evaluated at the step end while sliding (as in the general loop) */
+    double s_end = s->sigma2 * (s->w[1] + st->v[GD_DOF_THX2]);
+    if (st->load_high ? s_end < s->thr_down : s_end > s->thr_up) {
+      toggle_load(s);
+      st->stats.sliding_switches++;
+      st->sliding = SLIDE_HOLD;
+    }
+    if (st->stats.load_switches == switches0) st->sliding--;
+  }
+  /* the rest of make_state_me */
+  o->t = target;
+  o->v[GD_DOF_THX1] = s->w[0] + st->v[GD_DOF_THX1];
+  o->v[GD_DOF_THX2] = s->w[1] + st->v[GD_DOF_THX2];
+  o->a[GD_DOF_THX2] = st->a[GD_DOF_THX2]; /* with a load jump since */
+  o->T1 = me->T1;
+  o->T2 = st->T2;
+  o->k_m = me->k_t;
+  o->p = me->p;
+  o->h = me->h;
+  o->mesh_force = me->fm;
+  o->dte = s->rb[0] * st->q[GD_DOF_THX1] + s->rb[1] * st->q[GD_DOF_THX2];
+  o->contact = s->b > 0.0 ? st->contact : (me->p >= 0.0 ? 1 : -1);
+  o->load_high = st->load_high;
+  *rc = GD_OK;
+  return 1;
+}
+
 int gd_sim_step(gd_sim *s, gd_error *err) {
   if (!s) GD_FAIL(err, GD_EINVAL, "gd_sim_step: sim is NULL");
   sim_dyn *st = &s->st;
@@ -1331,6 +1417,12 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
     s->h0 = 0;
   }
   int have_me = 0;
+  /* the common case first; its trial, if not committed there, is the loop's first */
+  int trial = 0, trial_rc = GD_OK;
+  if (s->sch_n == 0 && st->t == tn) {
+    if (step_fast(s, n1, target, &trial_rc, err)) return trial_rc;
+    trial = 1;
+  }
   while (st->t < target) {
     double t_end = kend >= KU ? target : tn + (double)kend * hmin;
     double t1 = t_end;
@@ -1348,8 +1440,11 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
 
     /* trial step, written into the next history slot */
     hist_point *tp = next_slot(s);
-    int rc = newmark(s, st->t, t1, t1 == target ? n1 : -1, st->q, st->v, st->a, st->a_prev,
-                     extrapolate(s, t1 - st->t), st->T2, tp->q, tp->v, tp->a, mep);
+    int rc = trial_rc;
+    if (!trial)
+      rc = newmark(s, st->t, t1, t1 == target ? n1 : -1, st->q, st->v, st->a, st->a_prev,
+                   extrapolate(s, t1 - st->t), st->T2, tp->q, tp->v, tp->a, mep);
+    trial = 0;
     if (rc == GD_ENOCONV && L < s->maxh) {
       L++;
       long long mid = kend - (KU >> L);
