@@ -29,6 +29,18 @@ enum {
   SNAP_MAGIC = 0x67645332 /* "gdS2" */
 };
 
+/* The Newmark step in two versions chosen at load time (GCC's function multiversioning, an
+   ifunc): x86-64-v4 (AVX-512: 32 vector registers, so fewer of the step's values spill to the
+   stack; the step is bound by its stores) and the baseline. Both compute the same bits: the
+   expressions are IEEE operations lane by lane with contraction off (-ffp-contract=off), and
+   every sum has a fixed order. valgrind, which has no AVX-512, gets the baseline */
+#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(GD_NO_CLONES)
+#define GD_STEP_CLONES __attribute__((target_clones("arch=x86-64-v4", "default")))
+#else
+#define GD_STEP_CLONES
+#endif
+
 /* |ord (phi1 - reference)| below which the STE's slow phase comes from its Taylor series about
    the reference: terms to d^5 (sin) and d^4 (cos) leave d^7/5040, d^6/720 < 1.4e-21 */
 static const double STE_SLOW_RADIUS = 1e-3;
@@ -594,6 +606,84 @@ static inline const jac_level *jacobian_level(const gd_sim *s, double h, jac_lev
   return buf;
 }
 
+/* the further corrections of newmark (rare: a contact branch crossed, or the dropped Jacobian
+   terms large): plain Newton on the full residual, scalar, from newmark's iterate in (q, v, a,
+   *me). What newmark had formed is formed again from its inputs (the same expressions, so the
+   same values): the time context (ctx_make is idempotent), the base bq, bv, the predictor ap
+   = xf a0 - xp apv and the tilt blocks at the predictor's spin rates vp5 */
+static __attribute__((noinline)) int newmark_more(gd_sim *s, double t0, double t1, long long n1,
+                                                  const double *restrict q0,
+                                                  const double *restrict v0,
+                                                  const double *restrict a0,
+                                                  const double *restrict apv, double xf,
+                                                  double xp, double T2, double qx1, double vp50,
+                                                  double vp51, double *restrict q,
+                                                  double *restrict v, double *restrict a,
+                                                  mesh_eval *restrict me) {
+  const double h = t1 - t0, c1 = 0.5 * h, c2 = 0.25 * h * h;
+  jac_level jbuf;
+  const jac_level *jl = jacobian_level(s, h, &jbuf);
+  const double *restrict ibd = jl->ibd;
+  const double *restrict V = s->V;
+  time_ctx tc;
+  ctx_make(s, s, t1, n1, qx1, &tc);
+  /* the tilt blocks' inverse as newmark's: gb[gear] = {b / det, g / det} */
+  double gb[2][2];
+  {
+    double g0 = jl->cj[0] * (s->w[0] + v0[GD_DOF_THX1]), g1 = jl->cj[1] * (s->w[1] + v0[GD_DOF_THX2]);
+    double idd_n = 1.0 / ((jl->bt[0] * jl->bt[0] + g0 * g0) * (jl->bt[1] * jl->bt[1] + g1 * g1));
+    double gg0 = jl->cj[0] * (s->w[0] + vp50), gg1 = jl->cj[1] * (s->w[1] + vp51);
+    double det0 = jl->bt[0] * jl->bt[0] + gg0 * gg0, det1 = jl->bt[1] * jl->bt[1] + gg1 * gg1;
+    double dd = det0 * det1;
+    double idd = idd_n * (2.0 - dd * idd_n);
+    gb[0][0] = jl->bt[0] * det1 * idd;
+    gb[0][1] = gg0 * det1 * idd;
+    gb[1][0] = jl->bt[1] * det0 * idd;
+    gb[1][1] = gg1 * det0 * idd;
+  }
+  double u[GD_NDOF], y[GD_NDOF], r[GD_NDOF], base_q[GD_NDOF], base_v[GD_NDOF], da[GD_NDOF];
+  for (int i = 0; i < GD_NDOF; i++) {
+    u[i] = jl->u[i];
+    base_q[i] = q0[i] + (h * v0[i] + c2 * a0[i]);
+    base_v[i] = v0[i] + c1 * a0[i];
+    da[i] = a[i] - (xf * a0[i] - xp * apv[i]);
+  }
+  double vup = jl->vu_plain; /* V.u with the plain tilt blocks */
+  for (int g = 0; g < 2; g++) {
+    int o = 6 * g;
+    u[o + 3] = gb[g][0] * V[o + 3] - gb[g][1] * V[o + 4];
+    u[o + 4] = gb[g][1] * V[o + 3] + gb[g][0] * V[o + 4];
+    vup += V[o + 3] * u[o + 3] + V[o + 4] * u[o + 4];
+  }
+  for (int it = 1; it < MAX_NEWTON; it++) {
+    /* correction below the displacement resolution: the updated iterate is the solution */
+    double dn = 0.0;
+    for (int i = 0; i < GD_NDOF; i++) {
+      double x = fabs(c2 * da[i]) * s->qscale[i];
+      if (x > dn) dn = x;
+    }
+    if (dn <= s->tolq) return GD_OK;
+    residual_r(s, tc.T1, T2, q, v, a, me, r);
+    double rn = rnorm(s, r);
+    if (!isfinite(rn)) return GD_EDIVERGE;
+    s->st.stats.newton_iterations++;
+    if (rn <= s->tolF) return GD_OK;
+    double ke = c2 * me->k * me->hp + (me->on ? c1 * s->cm : 0.0);
+    bsolve(ibd, (const double(*)[2])gb, r, y);
+    double vy = vdot(V, y);
+    double f = ke * vy / (1.0 + ke * vup);
+    for (int i = 0; i < GD_NDOF; i++) {
+      da[i] = y[i] - f * u[i];
+      a[i] += da[i];
+      q[i] = base_q[i] + c2 * a[i];
+      v[i] = base_v[i] + c1 * a[i];
+    }
+    mesh_eval_ctx(s, &tc, q, v, me);
+    if (!isfinite(me->p + me->pd)) return GD_EDIVERGE;
+  }
+  return GD_ENOCONV;
+}
+
 /* a pair of a 12-vector as two scalars (lanes 2k, 2k + 1) */
 static inline v2d pair2(double lo, double hi) { return (v2d){lo, hi}; }
 
@@ -608,6 +698,7 @@ static inline v2d pair2(double lo, double hi) { return (v2d){lo, hi}; }
    evaluations. The 12-vectors go in pairs (v2d: y1 z1 | x1 thy1 | thz1 thx1 | ...); the pairs
    holding the tilts are assembled from scalars in registers, never by scalar stores into a
    stored pair (a wide load of narrow stores stalls store forwarding). */
+GD_STEP_CLONES
 static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *restrict q0,
                    const double *restrict v0, const double *restrict a0,
                    const double *restrict aprev, int extrap, double T2, double *restrict q,
@@ -824,49 +915,10 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
     if (rn <= s->tolF) return GD_OK;
   }
 
-  /* further corrections (rare: a contact branch crossed, or the dropped Jacobian terms
-     large): the full residual, scalar */
-  double u[GD_NDOF], y[GD_NDOF], r[GD_NDOF], base_q[GD_NDOF], base_v[GD_NDOF], da[GD_NDOF];
-  for (int k = 0; k < NP; k++) {
-    st2(u + 2 * k, ld2(jl->u + 2 * k));
-    st2(base_q + 2 * k, BQ[k]);
-    st2(base_v + 2 * k, BV[k]);
-    st2(da + 2 * k, ld2(a + 2 * k) - AP[k]);
-  }
-  double vup = jl->vu_plain; /* V.u with the plain tilt blocks */
-  for (int g = 0; g < 2; g++) {
-    int o = 6 * g;
-    u[o + 3] = gb[g][0] * V[o + 3] - gb[g][1] * V[o + 4];
-    u[o + 4] = gb[g][1] * V[o + 3] + gb[g][0] * V[o + 4];
-    vup += V[o + 3] * u[o + 3] + V[o + 4] * u[o + 4];
-  }
-  for (int it = 1; it < MAX_NEWTON; it++) {
-    /* correction below the displacement resolution: the updated iterate is the solution */
-    double dn = 0.0;
-    for (int i = 0; i < GD_NDOF; i++) {
-      double x = fabs(c2 * da[i]) * s->qscale[i];
-      if (x > dn) dn = x;
-    }
-    if (dn <= s->tolq) return GD_OK;
-    residual_r(s, tc.T1, T2, q, v, a, me, r);
-    double rn = rnorm(s, r);
-    if (!isfinite(rn)) return GD_EDIVERGE;
-    s->st.stats.newton_iterations++;
-    if (rn <= s->tolF) return GD_OK;
-    ke = c2 * me->k * me->hp + (me->on ? c1 * s->cm : 0.0);
-    bsolve(ibd, (const double(*)[2])gb, r, y);
-    vy = vdot(V, y);
-    f = ke * vy / (1.0 + ke * vup);
-    for (int i = 0; i < GD_NDOF; i++) {
-      da[i] = y[i] - f * u[i];
-      a[i] += da[i];
-      q[i] = base_q[i] + c2 * a[i];
-      v[i] = base_v[i] + c1 * a[i];
-    }
-    mesh_eval_ctx(s, &tc, q, v, me);
-    if (!isfinite(me->p + me->pd)) return GD_EDIVERGE;
-  }
-  return GD_ENOCONV;
+  /* further corrections (rare): apart, so that nothing of theirs stays live through the
+     fast path above (the step is bound by its stores, and spills are stores) */
+  return newmark_more(s, t0, t1, n1, q0, v0, a0, apv, xf, xp, T2, qx1, vp5[0], vp5[1], q, v, a,
+                      me);
 }
 
 /* ---------------------------------------------------------------- interpolation and roots */
