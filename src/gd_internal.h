@@ -29,6 +29,13 @@ void gdi_gsl_errors_off(void);
    if it never does: every YAML text is checked with it before libfyaml sees it (case.c) */
 size_t gdi_text_check(const char *s, size_t len);
 
+/* test hook of the Newmark step's acceptance by a bound (sim.c): with on, the exact test by
+   differences decides every step that the bound could, and counts[] receives (then resets),
+   since the last call: the exact tests made, those the bound would have accepted, those it
+   would have accepted wrongly (remainder above the tolerance), and those where the bound was
+   below the remainder. Off: the bound decides first (the default) */
+int gdi_sim_exact_test(gd_sim *s, int on, unsigned long long counts[4]);
+
 #define GD_FAIL(err, code, ...) return gdi_fail((err), (code), __VA_ARGS__)
 
 #endif

@@ -10,6 +10,7 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_roots.h>
 #include <gsl/gsl_spline.h>
+#include <float.h>
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -153,6 +154,12 @@ struct gd_sim {
   long long KU;                    /* nominal step in units of hmin */
   double iM2;                      /* 1 / J2 */
   double vnorm_plain;              /* max |V_i| rscale_i over the rows without gyroscopic terms */
+  /* bounds on the second derivatives in the step's acceptance by a bound (newmark): kfac
+     max |k_m''| of the cubic table per rad^2 (+inf without one: no bound), e_r ord^2 and
+     e_r ord of the STE */
+  double k2max, ste_d2, ste_d1;
+  int exact_test;                  /* gdi_sim_exact_test: the exact test decides, both counted */
+  unsigned long long test_counts[4];
   /* k_m table evaluated here: the mesh's own interpolant as one cubic in the fraction b of
      each interval, k = c0 + c1 b + c2 b^2 + c3 b^3 (power form: a short dependency chain in
      the step), checked against gd_mesh_stiffness at create (tab_mode 0: call it instead) */
@@ -356,6 +363,7 @@ static inline double table_k(const gd_sim *s, double x) {
 static int table_build(gd_sim *s, double period) {
   size_t n = gd_mesh_positions(s->mesh);
   s->tab_mode = 0;
+  s->k2max = GD_INF; /* no bound until a cubic table is kept */
   s->tab_period = period;
   s->tab_iperiod = 1.0 / period;
   if (n < 4) return GD_OK;
@@ -411,6 +419,15 @@ static int table_build(gd_sim *s, double period) {
   }
   s->tab_mode = 0;
 done:
+  /* max |k''| of the cubic table: linear in b on each interval, so at its ends (c2, c2 + 3 c3
+     as 2 k''/step^2); no bound for the linear table (spur tables jump) or the mesh's own */
+  s->k2max = GD_INF;
+  if (s->tab_mode == 2) {
+    double m2 = 0.0;
+    for (size_t i = 0; i < s->tab_n; i++)
+      m2 = fmax(m2, fmax(fabs(2.0 * s->tab_c[i][2]), fabs(2.0 * s->tab_c[i][2] + 6.0 * s->tab_c[i][3])));
+    s->k2max = s->kfac * m2 * s->tab_istep * s->tab_istep;
+  }
   free(k);
   free(k2);
   free(x);
@@ -829,7 +846,7 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
   double fml = me->fm, hpl = me->hp;
   int onl = me->on;
   double vy = 0.0, f = 0.0, ke = 0.0;
-  double da3[2], da4[2], a3[2], a4[2], a5[2], da5[2];
+  double da3[2], da4[2], a3[2], a4[2], a5[2], da5[2], vda = 0.0, vx1n = 0.0;
   for (int pass = 0;; pass++) {
     vy = vy0 - fml * vu;
     ke = c2 * k0 * hpl + (onl ? c1 * s->cm : 0.0);
@@ -864,10 +881,11 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
     da5[0] = a5[0] - ap5[0];
     da5[1] = a5[1] - ap5[1];
     /* the new iterate's mesh values, with V.q, V.v from V.da = V.y - f V.u */
-    double vda = vy - f * vu;
+    vda = vy - f * vu;
     vq = vq0 + c2 * vda;
     vv = vv0 + c1 * vda;
-    double qx1n = BQ[2][1] + c2 * a5[0], vx1n = BV[2][1] + c1 * a5[0];
+    double qx1n = BQ[2][1] + c2 * a5[0];
+    vx1n = BV[2][1] + c1 * a5[0];
     kp = kp0;
     if (s->tab_mode != 0) {
       /* the table position moves by the angle's correction c2 da (q1 - qp exactly, in exact
@@ -894,6 +912,44 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
     s->st.stats.newton_iterations++;
   }
   if (s->diff_ok && me->branch == lin) {
+    /* acceptance by a bound first: every term of the remainder mm below is second order in
+       the correction, with a closed-form bound from dth = |th_x1 - th_x1p| = |h^2/4 da_x1| and
+       dp = |p - pp| <= |h^2/4 V.da| + e_r ord dth (within one branch h - hl = p - pp):
+         (k1 - k0) h1 - kth dth hl <= 1/2 max|k''| dth^2 |h1| + |kth| dth dp, |h1| <= |hl| + dp
+         k0 h' ((e1 - e0) - ep0 dth) <= k0 h' e_r ord^2 dth^2 / 2
+         c_m ((e1' - e0') - h/2 ep0 da_x1) = c_m (ep1 - ep0)(w1 + phi1') <= c_m e_r ord^2 dth |w1 + phi1'|
+       (Taylor with the integral remainder: the periodic cubic spline is C2), plus the
+       round-off of the exact test's differences, 64 u of the magnitudes they cancel (k h,
+       k e, c_m e', lam da: a few roundings each; with a large STE k e can far exceed the
+       static force). If the bound meets the tolerance, so does the exact test: the same
+       iterate is accepted, without waiting for the exact test's chain (the iterate's table
+       value, ~30 cycles), which gates the step's end. Without a cubic table k2max is +inf
+       and the bound NaN or inf: no */
+    /* the same terms grouped by powers of the correction (a short chain to the branch): mb =
+       dth (dth c_dd + c_d) + (dp c_p + (|da_x1| c_a + ro0)), ro0 the round-off allowance of
+       the predictor's magnitudes */
+    const double ru = 64.0 * (0.5 * DBL_EPSILON), ak0 = fabs(k0), cmo = onl ? s->cm : 0.0;
+    const double ro0 = ru * (ak0 * (fabs(hl) + 2.0 * fabs(e0)) + cmo * 2.0 * fabs(ed0));
+    const double adx = fabs(da5[0]), dth = fabs(c2 * da5[0]);
+    const double dp = fabs(c2 * vda) + s->ste_d1 * dth;
+    const double spin = fabs(s->w[0] + vx1n);
+    const double c_dd = 0.5 * s->k2max * (fabs(hl) + dp) + ak0 * hpl * 0.5 * s->ste_d2;
+    const double c_d = fabs(kth) * dp + cmo * (s->ste_d2 + ru * s->ste_d1) * spin + ru * ak0 * s->ste_d1;
+    const double c_p = ru * ak0, c_a = ru * (cmo * s->ste_d1 * c1 + fabs(lam));
+    const double mb = dth * (dth * c_dd + c_d) + (dp * c_p + (adx * c_a + ro0));
+    double rb = mb * s->vnorm_plain;
+    for (int g = 0; g < 2; g++) {
+      int o = 6 * g;
+      double jc = jl->cj2[g];
+      double by = (mb * fabs(V[o + 3]) + jc * fabs(da5[g] * da4[g])) * s->rscale[o + 3];
+      double bz = (mb * fabs(V[o + 4]) + jc * fabs(da5[g] * da3[g])) * s->rscale[o + 4];
+      if (!(by <= rb)) rb = by;
+      if (!(bz <= rb)) rb = bz;
+    }
+    if (rb <= s->tolF && !s->exact_test) {
+      s->st.stats.newton_iterations++; /* the test counts as the residual's evaluation */
+      return GD_OK;
+    }
     /* the residual after the correction by differences: J_a da = -R(ap) (in the branch lin)
        cancels everything linear in a, leaving the mesh force's change beyond its
        linearisation, (k1 - k0) h1 - k0 h'(e1 - e0) - c_m (e1' - e0') - lam da_x1 along V
@@ -910,6 +966,14 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
       double xy = fabs(ry) * s->rscale[o + 3], xz = fabs(rz) * s->rscale[o + 4];
       if (!(xy <= rn)) rn = xy;
       if (!(xz <= rn)) rn = xz;
+    }
+    if (s->exact_test) {
+      /* gdi_sim_exact_test: both tests, and what the bound would have decided (the bound
+         includes the exact test's own round-off: no slack here) */
+      s->test_counts[0]++;
+      if (rb <= s->tolF) s->test_counts[1]++;
+      if (rb <= s->tolF && !(rn <= s->tolF)) s->test_counts[2]++;
+      if (!(rn <= rb)) s->test_counts[3]++;
     }
     s->st.stats.newton_iterations++;
     if (rn <= s->tolF) return GD_OK;
@@ -1207,6 +1271,8 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
     int tilt = i % 6 == 3 || i % 6 == 4;
     if (!tilt) s->vnorm_plain = fmax(s->vnorm_plain, fabs(s->V[i]) * s->rscale[i]);
   }
+  s->ste_d1 = fabs(s->e_r) * s->ord;
+  s->ste_d2 = fabs(s->e_r) * s->ord * s->ord;
   if (table_build(s, g->mesh_angle_period) != GD_OK) {
     gd_sim_free(s);
     gdi_fail(err, GD_ENOMEM, "gd_sim_create: out of memory");
@@ -1227,6 +1293,14 @@ void gd_sim_free(gd_sim *s) {
   free(s->sch_l);
   free(s->tab_c);
   free(s);
+}
+
+int gdi_sim_exact_test(gd_sim *s, int on, unsigned long long counts[4]) {
+  if (!s) return GD_EINVAL;
+  if (counts) memcpy(counts, s->test_counts, sizeof s->test_counts);
+  s->exact_test = on != 0;
+  memset(s->test_counts, 0, sizeof s->test_counts);
+  return GD_OK;
 }
 
 _Static_assert(sizeof(hist_point) % 16 == 0 && offsetof(gd_sim, out.q) % 16 == 0 &&

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "gd_internal.h"
 #include "gd_test.h"
 #include "gd_test_model.h"
 #include "geardyn/geardyn.h"
@@ -569,6 +570,69 @@ static void test_one_correction(void) {
   gd_model_free(m);
 }
 
+/* the step's acceptance by a bound (sim.c, doc/theory.md §5.1): run the same case twice, once
+   with the bound deciding first (the default) and once with the exact test by differences
+   deciding every step (gdi_sim_exact_test), which also evaluates the bound and counts where
+   it would have accepted a step that the exact test refuses (must never happen) or fell
+   below the exact remainder (never, but for the round-off slack in sim.c). The trajectories
+   must be the same bits; the bound must decide almost every step of the paper's case (or it
+   would be a dead shortcut). Dropping its k'' term, its k' term, its mesh-damping term or its
+   round-off allowance makes this fail (tried); the STE's second-order term and the tilt rows'
+   bilinear terms stay below the round-off allowance in all three cases, so they are kept for
+   rigour but not exercised separately */
+static void acceptance_bound(const char *name, const char *const *sets, int n, int nsteps,
+                             double min_share) {
+  gd_model *m = make(sets, n, NULL);
+  GD_CHECK(m != NULL);
+  if (!m) return;
+  gd_sim *a = gd_sim_create(m, NULL), *b = gd_sim_create(m, NULL);
+  GD_CHECK(a != NULL && b != NULL);
+  if (!a || !b) return;
+  unsigned long long cnt[4] = {0};
+  GD_CHECK_STATUS(gdi_sim_exact_test(b, 1, NULL), GD_OK);
+  int same = 1, rc = GD_OK;
+  for (int k = 0; k < nsteps && rc == GD_OK; k++) {
+    rc = gd_sim_step(a, NULL);
+    GD_CHECK_EQ_INT(gd_sim_step(b, NULL), rc);
+    const gd_state *sa = gd_sim_state(a), *sb = gd_sim_state(b);
+    same = same && memcmp(sa->q, sb->q, sizeof sa->q) == 0 &&
+           memcmp(sa->v, sb->v, sizeof sa->v) == 0 && memcmp(sa->a, sb->a, sizeof sa->a) == 0;
+  }
+  GD_CHECK_EQ_INT(rc, GD_OK);
+  GD_CHECK_STATUS(gdi_sim_exact_test(b, 0, cnt), GD_OK);
+  gd_sim_stats ta, tb;
+  gd_sim_get_stats(a, &ta);
+  gd_sim_get_stats(b, &tb);
+  double share = cnt[0] > 0 ? (double)cnt[1] / (double)cnt[0] : 0.0;
+  printf("acceptance bound, %s: %llu exact tests, the bound meets the tolerance in %.4f of "
+         "them, %llu wrongly, %llu below the remainder; trajectories %s\n",
+         name, cnt[0], share, cnt[2], cnt[3], same ? "identical" : "DIFFER");
+  GD_CHECK(same);
+  GD_CHECK(memcmp(&ta, &tb, sizeof ta) == 0);
+  GD_CHECK(cnt[0] > 0);
+  GD_CHECK(cnt[2] == 0);
+  GD_CHECK(cnt[3] == 0);
+  GD_CHECK(share >= min_share);
+  gd_sim_free(a);
+  gd_sim_free(b);
+  gd_model_free(m);
+}
+
+static void test_acceptance_bound(void) {
+  /* the paper's start-up from rest with an STE ripple (the STE terms of the bound) */
+  const char *paper[] = {"mesh.ste_amplitude=1e-6"};
+  acceptance_bound("paper case with STE ripple, 0-0.5 s", paper, 1, 50000, 0.99);
+  /* contact loss with mesh damping: branch changes and the damping terms; the bound is not
+     required to decide here (after contact events the correction is large) */
+  const char *fit[] = {"pair.backlash=2e-6", "mesh.stiffness_scale=0.0704",
+                       "mesh.damping_ratio=0.05", "mesh.ste_amplitude=1e-6"};
+  acceptance_bound("paper-fit backlash, damped mesh, 0-0.5 s", fit, 4, 50000, 0.0);
+  /* a coarse step (the remainder grows as dt^4: every term of the bound above round-off) */
+  const char *coarse[] = {"solver.dt=8e-5", "mesh.ste_amplitude=5e-6", "mesh.ste_order=54",
+                          "mesh.damping_ratio=0.1", "solver.duration=2"};
+  acceptance_bound("coarse step, mesh-periodic STE, damped mesh, 0-2 s", coarse, 5, 25000, 0.0);
+}
+
 int main(void) {
   test_sdof();
   test_order_and_energy();
@@ -579,6 +643,7 @@ int main(void) {
   test_schedule();
   test_residual_of_accepted_steps();
   test_one_correction();
+  test_acceptance_bound();
   test_phase_tables();
   test_sliding_counters();
   return gd_test_summary();
