@@ -158,6 +158,7 @@ struct gd_sim {
      max |k_m''| of the cubic table per rad^2 (+inf without one: no bound), e_r ord^2 and
      e_r ord of the STE */
   double k2max, ste_d2, ste_d1;
+  double vnorm_all;                /* max |V_i| rscale_i over all rows */
   int exact_test;                  /* gdi_sim_exact_test: the exact test decides, both counted */
   unsigned long long test_counts[4];
   /* k_m table evaluated here: the mesh's own interpolant as one cubic in the fraction b of
@@ -918,25 +919,20 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
          (k1 - k0) h1 - kth dth hl <= 1/2 max|k''| dth^2 |h1| + |kth| dth dp, |h1| <= |hl| + dp
          k0 h' ((e1 - e0) - ep0 dth) <= k0 h' e_r ord^2 dth^2 / 2
          c_m ((e1' - e0') - h/2 ep0 da_x1) = c_m (ep1 - ep0)(w1 + phi1') <= c_m e_r ord^2 dth |w1 + phi1'|
-       (Taylor with the integral remainder: the periodic cubic spline is C2), plus the
-       round-off of the exact test's differences, 64 u of the magnitudes they cancel (k h,
-       k e, c_m e', lam da: a few roundings each; with a large STE k e can far exceed the
-       static force). If the bound meets the tolerance, so does the exact test: the same
-       iterate is accepted, without waiting for the exact test's chain (the iterate's table
-       value, ~30 cycles), which gates the step's end. Without a cubic table k2max is +inf
-       and the bound NaN or inf: no */
-    /* the same terms grouped by powers of the correction (a short chain to the branch): mb =
-       dth (dth c_dd + c_d) + (dp c_p + (|da_x1| c_a + ro0)), ro0 the round-off allowance of
-       the predictor's magnitudes */
-    const double ru = 64.0 * (0.5 * DBL_EPSILON), ak0 = fabs(k0), cmo = onl ? s->cm : 0.0;
-    const double ro0 = ru * (ak0 * (fabs(hl) + 2.0 * fabs(e0)) + cmo * 2.0 * fabs(ed0));
-    const double adx = fabs(da5[0]), dth = fabs(c2 * da5[0]);
+       (Taylor with the integral remainder: the periodic cubic spline is C2). This bounds the
+       true remainder of the iterate; the exact test below computes the same remainder with
+       round-off (its differences cancel k h, k e, c_m e', lam da), so where the two differ it
+       is the bound that is right, and only for a remainder within round-off of the
+       tolerance can their decisions differ (gdi_sim_exact_test counts that). The bound is
+       known ~30 cycles before the exact value (the iterate's table lookup), and its branch
+       gates the end of the step. Without a cubic table k2max is +inf and the bound NaN or
+       inf: no. Grouped by powers of the correction, for a short chain to the branch */
+    const double ak0 = fabs(k0), cmo = onl ? s->cm : 0.0;
+    const double dth = fabs(c2 * da5[0]);
     const double dp = fabs(c2 * vda) + s->ste_d1 * dth;
     const double spin = fabs(s->w[0] + vx1n);
     const double c_dd = 0.5 * s->k2max * (fabs(hl) + dp) + ak0 * hpl * 0.5 * s->ste_d2;
-    const double c_d = fabs(kth) * dp + cmo * (s->ste_d2 + ru * s->ste_d1) * spin + ru * ak0 * s->ste_d1;
-    const double c_p = ru * ak0, c_a = ru * (cmo * s->ste_d1 * c1 + fabs(lam));
-    const double mb = dth * (dth * c_dd + c_d) + (dp * c_p + (adx * c_a + ro0));
+    const double mb = dth * (dth * c_dd + (fabs(kth) * dp + cmo * s->ste_d2 * spin));
     double rb = mb * s->vnorm_plain;
     for (int g = 0; g < 2; g++) {
       int o = 6 * g;
@@ -968,12 +964,17 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
       if (!(xz <= rn)) rn = xz;
     }
     if (s->exact_test) {
-      /* gdi_sim_exact_test: both tests, and what the bound would have decided (the bound
-         includes the exact test's own round-off: no slack here) */
+      /* gdi_sim_exact_test: both tests, and what the bound would have decided, up to the
+         exact test's own round-off: 64 u of the magnitudes its differences cancel (a few
+         roundings each), along V (all rows' weights) */
+      const double ru = 64.0 * (0.5 * DBL_EPSILON);
+      const double ro = ru * (ak0 * (fabs(hl) + dp + 2.0 * fabs(e0) + s->ste_d1 * dth) +
+                              cmo * (2.0 * fabs(ed0) + s->ste_d1 * (c1 * fabs(da5[0]) + dth * spin)) +
+                              fabs(lam * da5[0])) * s->vnorm_all;
       s->test_counts[0]++;
       if (rb <= s->tolF) s->test_counts[1]++;
-      if (rb <= s->tolF && !(rn <= s->tolF)) s->test_counts[2]++;
-      if (!(rn <= rb)) s->test_counts[3]++;
+      if (rb <= s->tolF && !(rn <= s->tolF + ro)) s->test_counts[2]++;
+      if (!(rn <= rb + ro)) s->test_counts[3]++;
     }
     s->st.stats.newton_iterations++;
     if (rn <= s->tolF) return GD_OK;
@@ -1270,6 +1271,7 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   for (int i = 0; i < GD_NDOF; i++) {
     int tilt = i % 6 == 3 || i % 6 == 4;
     if (!tilt) s->vnorm_plain = fmax(s->vnorm_plain, fabs(s->V[i]) * s->rscale[i]);
+    s->vnorm_all = fmax(s->vnorm_all, fabs(s->V[i]) * s->rscale[i]);
   }
   s->ste_d1 = fabs(s->e_r) * s->ord;
   s->ste_d2 = fabs(s->e_r) * s->ord * s->ord;

@@ -573,13 +573,13 @@ static void test_one_correction(void) {
 /* the step's acceptance by a bound (sim.c, doc/theory.md §5.1): run the same case twice, once
    with the bound deciding first (the default) and once with the exact test by differences
    deciding every step (gdi_sim_exact_test), which also evaluates the bound and counts where
-   it would have accepted a step that the exact test refuses (must never happen) or fell
-   below the exact remainder (never, but for the round-off slack in sim.c). The trajectories
-   must be the same bits; the bound must decide almost every step of the paper's case (or it
-   would be a dead shortcut). Dropping its k'' term, its k' term, its mesh-damping term or its
-   round-off allowance makes this fail (tried); the STE's second-order term and the tilt rows'
-   bilinear terms stay below the round-off allowance in all three cases, so they are kept for
-   rigour but not exercised separately */
+   it would have accepted a step that the exact test refuses, or fell below the exact
+   remainder, beyond the exact test's own round-off (64 u of the magnitudes it cancels):
+   neither may happen. The trajectories must then be the same bits; the bound must decide
+   almost every step of the paper's case (or it would be a dead shortcut). Dropping its k''
+   term, its k' term or its mesh-damping term makes this fail (tried); the STE's second-order
+   term and the tilt rows' bilinear terms stay below that round-off in all three cases, so
+   they are kept for rigour but not exercised separately */
 static void acceptance_bound(const char *name, const char *const *sets, int n, int nsteps,
                              double min_share) {
   gd_model *m = make(sets, n, NULL);
