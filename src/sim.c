@@ -27,7 +27,7 @@ enum {
   SLIDE_HOLD = 100,       /* nominal steps without a switch that end a sliding episode */
   TRIG_BLOCK = 256,       /* grid steps between exact evaluations of the periodic phases */
   MAX_LEVELS = 31,        /* dyadic sub-step sizes dt / 2^L with a cached Jacobian */
-  SNAP_MAGIC = 0x67645332 /* "gdS2" */
+  SNAP_MAGIC = 0x67645333 /* "gdS3": three state buffers */
 };
 
 /* The Newmark step in two versions chosen at load time (GCC's function multiversioning, an
@@ -77,12 +77,20 @@ typedef struct sim_dyn {
   unsigned size;
   double t;                /* s */
   long long n;             /* index of the nominal grid point at or before t */
-  _Alignas(16) double q[GD_NDOF]; /* thx: phi, relative to the rigid rolling (q, v, a, a_prev
-                                     16-byte aligned, as in hist_point) */
-  double v[GD_NDOF];       /* thx: relative rate phi' */
-  double a[GD_NDOF];
-  double a_prev[GD_NDOF];  /* acceleration at the start of the last accepted sub-step (with the
-                              load jumps since applied), for the extrapolating predictor */
+  /* the state in three buffers (16-byte aligned, as in hist_point): ic the current (ST_Q,
+     ST_V, ST_A; thx: phi and phi', relative to the rigid rolling), ip the start of the last
+     accepted sub-step, whose acceleration, with the load jumps since applied, is the
+     extrapolating predictor's a_prev (ST_APREV); the third takes the fast path's trial, and
+     a commit rotates the indices instead of copying the state */
+  _Alignas(16) double bq[3][GD_NDOF];
+  double bv[3][GD_NDOF];
+  double ba[3][GD_NDOF];
+  int ic, ip;
+  int fast_last;           /* the last sub-step was the fast path's: its ends are the buffers ip
+                              and ic (with the values below), not points of the history */
+  double t_start;          /* s, start of the last accepted sub-step */
+  double a2_start, a2_end; /* its thx2 accelerations at both ends before the load jumps there */
+  double T2_step;          /* N m, the load during it */
   double h_prev;           /* s, length of that sub-step; 0: no predictor history */
   double ste_ref;          /* rad, ord phi1 of the STE slow-phase reference */
   double ste_rs, ste_rc;   /* its sine and cosine; ste_rc = 0 and ste_rs = 0: not set */
@@ -98,6 +106,11 @@ typedef struct sim_dyn {
   gd_sim_stats stats;
   hist_point last0, last1; /* ends of the last accepted sub-step */
 } sim_dyn;
+
+#define ST_Q(st) ((st)->bq[(st)->ic])
+#define ST_V(st) ((st)->bv[(st)->ic])
+#define ST_A(st) ((st)->ba[(st)->ic])
+#define ST_APREV(st) ((st)->ba[(st)->ip])
 
 /* mesh quantities at one instant */
 typedef struct mesh_eval {
@@ -1086,7 +1099,7 @@ static void make_state(const gd_sim *s, double t, const double *q, const double 
 }
 
 static void publish(gd_sim *s) {
-  make_state(s, s->st.t, s->st.q, s->st.v, s->st.a, s->st.T2, s->st.contact, s->st.load_high,
+  make_state(s, s->st.t, ST_Q(&s->st), ST_V(&s->st), ST_A(&s->st), s->st.T2, s->st.contact, s->st.load_high,
              &s->out);
 }
 
@@ -1103,8 +1116,8 @@ static void schedule_seek(gd_sim *s, double t) {
    and the predictor history takes the same jump (it extrapolates the smooth part only) */
 static void jump_load(gd_sim *s, double T2) {
   double da = (T2 - s->st.T2) * s->iM2;
-  s->st.a[GD_DOF_THX2] += da;
-  s->st.a_prev[GD_DOF_THX2] += da;
+  ST_A(&s->st)[GD_DOF_THX2] += da;
+  ST_APREV(&s->st)[GD_DOF_THX2] += da;
   s->st.T2 = T2;
 }
 
@@ -1119,15 +1132,16 @@ static void set_load(gd_sim *s, double T2, int high) {
 /* a fresh start of the step history: no predictor history, STE reference re-taken */
 static void forget_history(gd_sim *s) {
   s->st.h_prev = 0.0;
-  memset(s->st.a_prev, 0, sizeof s->st.a_prev);
+  memset(ST_APREV(&s->st), 0, sizeof ST_APREV(&s->st));
   s->st.ste_set = 0;
 }
 
 /* the initial state of the case: rest (SPEC.md §8) or static equilibrium */
 static void initial_state(gd_sim *s) {
   sim_dyn *st = &s->st;
-  memset(st->q, 0, sizeof st->q);
-  memset(st->v, 0, sizeof st->v);
+  double *q = ST_Q(st), *v = ST_V(st);
+  memset(q, 0, sizeof ST_Q(st));
+  memset(v, 0, sizeof ST_V(st));
   double e0 = s->e_m; /* theta1(0) = 0: sin term vanishes */
   if (s->init == GD_INITIAL_STATIC) {
     /* static equations K q + f V = F with phi1 = 0: the thx2 row gives the mesh force
@@ -1136,21 +1150,21 @@ static void initial_state(gd_sim *s) {
     double vq = 0.0;
     for (int i = 0; i < GD_NDOF; i++) {
       if (i == GD_DOF_THX1 || i == GD_DOF_THX2) continue;
-      st->q[i] = (s->F0[i] - f * s->V[i]) / s->K[i];
-      vq += s->V[i] * st->q[i];
+      q[i] = (s->F0[i] - f * s->V[i]) / s->K[i];
+      vq += s->V[i] * q[i];
     }
     double k0 = s->kfac * gd_mesh_stiffness(s->mesh, 0.0);
     double hh = f / k0;
     double p = hh > 0.0 ? hh + s->b : (hh < 0.0 ? hh - s->b : 0.0);
-    st->q[GD_DOF_THX2] = (p + e0 - vq) / s->V[GD_DOF_THX2];
+    q[GD_DOF_THX2] = (p + e0 - vq) / s->V[GD_DOF_THX2];
   } else {
     /* rest: p(0) = 0, the centre of the gap with backlash */
-    st->q[GD_DOF_THX2] = e0 / s->V[GD_DOF_THX2];
+    q[GD_DOF_THX2] = e0 / s->V[GD_DOF_THX2];
   }
   mesh_eval me;
-  mesh_at(s, 0.0, st->q, st->v, &me);
+  mesh_at(s, 0.0, q, v, &me);
   st->contact = contact_state(s, me.p);
-  eom_accel(s, 0.0, st->q, st->v, st->T2, st->a);
+  eom_accel(s, 0.0, q, v, st->T2, ST_A(st));
 }
 
 int gd_sim_reset(gd_sim *s, gd_error *err) {
@@ -1163,6 +1177,8 @@ int gd_sim_reset(gd_sim *s, gd_error *err) {
   st->n = 0;
   st->last_switch = -1.0;
   st->last_event = -1.0;
+  st->ic = 0;
+  st->ip = 1;
   if (s->sch_n > 0) {
     schedule_seek(s, 0.0);
   } else {
@@ -1172,8 +1188,10 @@ int gd_sim_reset(gd_sim *s, gd_error *err) {
   forget_history(s);
   initial_state(s);
   s->h0 = 0;
-  fill_point(&s->hist[0], 0.0, st->q, st->v, st->a, st->T2);
+  fill_point(&s->hist[0], 0.0, ST_Q(st), ST_V(st), ST_A(st), st->T2);
   s->nh = 1;
+  st->fast_last = 0;
+  st->a2_end = ST_A(st)[GD_DOF_THX2];
   publish(s);
   return GD_OK;
 }
@@ -1329,16 +1347,23 @@ static void accept(gd_sim *s, double t1) {
   sim_dyn *st = &s->st;
   hist_point *p = next_slot(s);
   double h = t1 - st->t;
-  /* predictor history: the start acceleration of this sub-step and its length */
-  memcpy(st->a_prev, st->a, sizeof st->a_prev);
+  /* predictor history: the start acceleration of this sub-step (the current buffer becomes
+     ip) and its length */
   st->h_prev = h;
   if (st->sliding) st->stats.sliding_time += h;
+  st->t_start = st->t;
+  st->a2_start = st->a2_end;
+  st->T2_step = st->T2;
+  const int in = 3 - st->ic - st->ip;
+  st->ip = st->ic;
+  st->ic = in;
   st->t = t1;
   p->t = t1;
   p->T2 = st->T2;
-  memcpy(st->q, p->q, sizeof st->q);
-  memcpy(st->v, p->v, sizeof st->v);
-  memcpy(st->a, p->a, sizeof st->a);
+  memcpy(ST_Q(st), p->q, sizeof ST_Q(st));
+  memcpy(ST_V(st), p->v, sizeof ST_V(st));
+  memcpy(ST_A(st), p->a, sizeof ST_A(st));
+  st->a2_end = p->a[GD_DOF_THX2];
   st->stats.steps++;
   s->nh++;
   if (s->h0 + s->nh >= HIST_CAP) {
@@ -1394,7 +1419,7 @@ static double refine_fn(double tau, void *params) {
   const sim_dyn *st = &s->st;
   double q[GD_NDOF], v[GD_NDOF], a[GD_NDOF];
   mesh_eval me;
-  if (newmark(s, st->t, st->t + tau, -1, st->q, st->v, st->a, st->a, 0, st->T2, q, v, a, &me) !=
+  if (newmark(s, st->t, st->t + tau, -1, ST_Q(st), ST_V(st), ST_A(st), ST_A(st), 0, st->T2, q, v, a, &me) !=
       GD_OK)
     return (double)GD_NAN;
   if (c->kind == 1) return s->sigma2 * (s->w[1] + v[GD_DOF_THX2]) - c->level;
@@ -1444,47 +1469,53 @@ static inline int extrapolate(const gd_sim *s, double h) {
   return fabs(h - s->st.h_prev) <= 1e-9 * h;
 }
 
+/* the ends of the last accepted sub-step as history points (their thx2 accelerations before
+   the load jumps at those instants, as accept() records them) */
+static void point_start(const sim_dyn *st, hist_point *p) {
+  fill_point(p, st->t_start, st->bq[st->ip], st->bv[st->ip], st->ba[st->ip], st->T2_step);
+  p->a[GD_DOF_THX2] = st->a2_start;
+}
+static void point_end(const sim_dyn *st, hist_point *p) {
+  fill_point(p, st->t, ST_Q(st), ST_V(st), ST_A(st), st->T2_step);
+  p->a[GD_DOF_THX2] = st->a2_end;
+}
+
 /* the nominal step's fast path: one trial over the whole step from a grid point, without a
-   load schedule; when it is accepted as it is (no contact change, no load threshold crossed,
-   converged) it is committed here with the public state written alongside the sim's own, and
-   1 is returned. Otherwise 0, with the trial's status in *rc and its end in next_slot(s) and
-   out_me, which the general loop of gd_sim_step takes as its first trial (the same call) */
+   load schedule, written into the free state buffer; when it is accepted as it is (no
+   contact change, no load threshold crossed, converged) it is committed here by rotating
+   the buffers, with the public state written alongside, and 1 is returned. Its ends stay in
+   the buffers (st->fast_last): no history point is written. Otherwise 0, with the trial's
+   status in *rc and its end in the free buffer and out_me, which the general loop of
+   gd_sim_step takes as its first trial (the same call) */
 static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *err) {
   sim_dyn *st = &s->st;
-  hist_point *tp = next_slot(s);
+  const int in = 3 - st->ic - st->ip;
   mesh_eval *const me = &s->out_me;
-  *rc = newmark(s, st->t, target, n1, st->q, st->v, st->a, st->a_prev,
-                extrapolate(s, target - st->t), st->T2, tp->q, tp->v, tp->a, me);
+  *rc = newmark(s, st->t, target, n1, ST_Q(st), ST_V(st), ST_A(st), ST_APREV(st),
+                extrapolate(s, target - st->t), st->T2, st->bq[in], st->bv[in], st->ba[in], me);
   if (*rc != GD_OK) return 0;
   if (s->b > 0.0 && contact_state(s, me->p) != st->contact) return 0;
   if (!st->sliding) {
-    double se = s->sigma2 * (s->w[1] + tp->v[GD_DOF_THX2]);
+    double se = s->sigma2 * (s->w[1] + st->bv[in][GD_DOF_THX2]);
     if (st->load_high ? se < s->thr_down : se > s->thr_up) return 0;
   }
-  /* commit (accept(), with the public q, v, a from the same loads; there is room in the
-     history for this point: gd_sim_step keeps HIST_ROOM slots free) */
+  /* commit (accept() without the copies) and the public q, v, a */
   gd_state *o = &s->out;
   const double h = target - st->t;
-  memcpy(st->a_prev, st->a, sizeof st->a_prev);
   st->h_prev = h;
   if (st->sliding) st->stats.sliding_time += h;
-  for (int i = 0; i < GD_NDOF; i += 2) {
-    double x[2], y[2], z[2];
-    memcpy(x, tp->q + i, sizeof x);
-    memcpy(y, tp->v + i, sizeof y);
-    memcpy(z, tp->a + i, sizeof z);
-    memcpy(st->q + i, x, sizeof x);
-    memcpy(st->v + i, y, sizeof y);
-    memcpy(st->a + i, z, sizeof z);
-    memcpy(o->q + i, x, sizeof x);
-    memcpy(o->v + i, y, sizeof y);
-    memcpy(o->a + i, z, sizeof z);
-  }
+  st->t_start = st->t;
+  st->a2_start = st->a2_end;
+  st->T2_step = st->T2;
+  st->ip = st->ic;
+  st->ic = in;
+  st->a2_end = st->ba[in][GD_DOF_THX2];
+  st->fast_last = 1;
+  memcpy(o->q, st->bq[in], sizeof o->q);
+  memcpy(o->v, st->bv[in], sizeof o->v);
+  memcpy(o->a, st->ba[in], sizeof o->a);
   st->t = target;
-  tp->t = target;
-  tp->T2 = st->T2;
   st->stats.steps++;
-  s->nh++;
   st->n = n1;
   if (!(fabs(me->p) <= 1e-3)) {
     *rc = diverged(s, me, err);
@@ -1493,7 +1524,7 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
   const unsigned long long switches0 = st->stats.load_switches;
   if (st->sliding) {
     /* the law evaluated at the step end while sliding (as in the general loop) */
-    double s_end = s->sigma2 * (s->w[1] + st->v[GD_DOF_THX2]);
+    double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
     if (st->load_high ? s_end < s->thr_down : s_end > s->thr_up) {
       toggle_load(s);
       st->stats.sliding_switches++;
@@ -1503,16 +1534,16 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
   }
   /* the rest of make_state_me */
   o->t = target;
-  o->v[GD_DOF_THX1] = s->w[0] + st->v[GD_DOF_THX1];
-  o->v[GD_DOF_THX2] = s->w[1] + st->v[GD_DOF_THX2];
-  o->a[GD_DOF_THX2] = st->a[GD_DOF_THX2]; /* with a load jump since */
+  o->v[GD_DOF_THX1] = s->w[0] + ST_V(st)[GD_DOF_THX1];
+  o->v[GD_DOF_THX2] = s->w[1] + ST_V(st)[GD_DOF_THX2];
+  o->a[GD_DOF_THX2] = ST_A(st)[GD_DOF_THX2]; /* with a load jump since */
   o->T1 = me->T1;
   o->T2 = st->T2;
   o->k_m = me->k_t;
   o->p = me->p;
   o->h = me->h;
   o->mesh_force = me->fm;
-  o->dte = s->rb[0] * st->q[GD_DOF_THX1] + s->rb[1] * st->q[GD_DOF_THX2];
+  o->dte = s->rb[0] * ST_Q(st)[GD_DOF_THX1] + s->rb[1] * ST_Q(st)[GD_DOF_THX2];
   o->contact = s->b > 0.0 ? st->contact : (me->p >= 0.0 ? 1 : -1);
   o->load_high = st->load_high;
   *rc = GD_OK;
@@ -1537,20 +1568,32 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
   mesh_eval *const mep = &s->out_me;
   hist_point p0, p1;
 
-  /* the last accepted point starts this step's history (no copy while there is room) */
-  s->h0 += s->nh - 1;
-  s->nh = 1;
-  if (s->h0 + HIST_ROOM >= HIST_CAP) {
-    s->hist[0] = s->hist[s->h0];
-    s->h0 = 0;
-  }
-  int have_me = 0;
   /* the common case first; its trial, if not committed there, is the loop's first */
   int trial = 0, trial_rc = GD_OK;
   if (s->sch_n == 0 && st->t == tn) {
     if (step_fast(s, n1, target, &trial_rc, err)) return trial_rc;
     trial = 1;
   }
+  /* the last accepted point starts this step's history (no copy while there is room; after
+     a fast step it is in the buffers) */
+  if (st->fast_last) {
+    s->h0 = 0;
+    point_end(st, &s->hist[0]);
+    st->fast_last = 0;
+  } else {
+    s->h0 += s->nh - 1;
+    if (s->h0 + HIST_ROOM >= HIST_CAP) {
+      s->hist[0] = s->hist[s->h0];
+      s->h0 = 0;
+    }
+  }
+  s->nh = 1;
+  if (trial) {
+    /* the fast path's trial, from the free buffer to the history slot */
+    const int in = 3 - st->ic - st->ip;
+    fill_point(next_slot(s), target, st->bq[in], st->bv[in], st->ba[in], st->T2);
+  }
+  int have_me = 0;
   while (st->t < target) {
     double t_end = kend >= KU ? target : tn + (double)kend * hmin;
     double t1 = t_end;
@@ -1570,8 +1613,8 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
     hist_point *tp = next_slot(s);
     int rc = trial_rc;
     if (!trial)
-      rc = newmark(s, st->t, t1, t1 == target ? n1 : -1, st->q, st->v, st->a, st->a_prev,
-                   extrapolate(s, t1 - st->t), st->T2, tp->q, tp->v, tp->a, mep);
+      rc = newmark(s, st->t, t1, t1 == target ? n1 : -1, ST_Q(st), ST_V(st), ST_A(st),
+                   ST_APREV(st), extrapolate(s, t1 - st->t), st->T2, tp->q, tp->v, tp->a, mep);
     trial = 0;
     if (rc == GD_ENOCONV && L < s->maxh) {
       L++;
@@ -1605,7 +1648,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
     int maybe_load = s->sch_n == 0 && !st->sliding &&
                      (st->load_high ? se < s->thr_down : se > s->thr_up);
     if (nev < MAX_EVENTS && (maybe_load || (cc && s->mode == GD_TRANSITIONS_LOCATE))) {
-      fill_point(&p0, st->t, st->q, st->v, st->a, st->T2);
+      fill_point(&p0, st->t, ST_Q(st), ST_V(st), ST_A(st), st->T2);
       fill_point(&p1, t1, tp->q, tp->v, tp->a, st->T2);
       if (cc && s->mode == GD_TRANSITIONS_LOCATE) {
         double pb = st->contact == 1 ? s->b : (st->contact == -1 ? -s->b : (cnew == 1 ? s->b : -s->b));
@@ -1640,7 +1683,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
       if (tau > s->minsub) {
         /* step exactly to the event (from the current state: the predictor a0, as refine) */
         double te = st->t + tau;
-        rc = newmark(s, st->t, te, -1, st->q, st->v, st->a, st->a, 0, st->T2, tp->q, tp->v,
+        rc = newmark(s, st->t, te, -1, ST_Q(st), ST_V(st), ST_A(st), ST_A(st), 0, st->T2, tp->q, tp->v,
                      tp->a, mep);
         if (rc != GD_OK) {
           publish(s);
@@ -1673,7 +1716,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
     }
     if (st->sliding && s->sch_n == 0) {
       /* the law evaluated at the sub-step end while sliding */
-      double s_end = s->sigma2 * (s->w[1] + st->v[GD_DOF_THX2]);
+      double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
       if (st->load_high ? s_end < s->thr_down : s_end > s->thr_up) {
         toggle_load(s);
         st->stats.sliding_switches++;
@@ -1702,7 +1745,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
      switch end the sliding episode */
   if (st->sliding > 0 && st->stats.load_switches == switches0) st->sliding--;
   if (have_me && s->hist[s->h0 + s->nh - 1].t == target)
-    make_state_me(s, mep, st->t, st->q, st->v, st->a, st->T2, st->contact, st->load_high,
+    make_state_me(s, mep, st->t, ST_Q(st), ST_V(st), ST_A(st), st->T2, st->contact, st->load_high,
                   &s->out);
   else
     publish(s);
@@ -1715,9 +1758,18 @@ int gd_sim_interpolate(const gd_sim *s, double t, gd_state *out) {
   if (!s || !out) return GD_EINVAL;
   /* find the accepted sub-step of the last gd_sim_step containing t */
   const hist_point *hs = s->hist + s->h0;
+  size_t nh = s->nh;
+  hist_point ends[2];
+  if (s->st.fast_last) {
+    /* a fast step: its ends are the state buffers */
+    point_start(&s->st, &ends[0]);
+    point_end(&s->st, &ends[1]);
+    hs = ends;
+    nh = 2;
+  }
   const hist_point *p0 = NULL, *p1 = NULL;
-  if (s->nh >= 2 && t >= hs[0].t && t <= hs[s->nh - 1].t) {
-    for (size_t i = 1; i < s->nh; i++) {
+  if (nh >= 2 && t >= hs[0].t && t <= hs[nh - 1].t) {
+    for (size_t i = 1; i < nh; i++) {
       if (t <= hs[i].t) {
         p0 = &hs[i - 1];
         p1 = &hs[i];
@@ -1766,19 +1818,22 @@ int gd_sim_set_state(gd_sim *s, double t, const double q[GD_NDOF], const double 
   st->t = t;
   /* grid index: the nominal point at or just before t */
   st->n = (long long)floor(t / s->dt + 1e-9);
-  memcpy(st->q, q, sizeof st->q);
-  memcpy(st->v, v, sizeof st->v);
-  st->v[GD_DOF_THX1] -= s->w[0];
-  st->v[GD_DOF_THX2] -= s->w[1];
+  double *sq = ST_Q(st), *sv = ST_V(st);
+  memcpy(sq, q, sizeof ST_Q(st));
+  memcpy(sv, v, sizeof ST_V(st));
+  sv[GD_DOF_THX1] -= s->w[0];
+  sv[GD_DOF_THX2] -= s->w[1];
   if (s->sch_n > 0) schedule_seek(s, t);
   mesh_eval me;
-  mesh_at(s, t, st->q, st->v, &me);
+  mesh_at(s, t, sq, sv, &me);
   st->contact = contact_state(s, me.p);
-  eom_accel(s, t, st->q, st->v, st->T2, st->a);
+  eom_accel(s, t, sq, sv, st->T2, ST_A(st));
   forget_history(s);
   s->h0 = 0;
-  fill_point(&s->hist[0], t, st->q, st->v, st->a, st->T2);
+  fill_point(&s->hist[0], t, sq, sv, ST_A(st), st->T2);
   s->nh = 1;
+  st->fast_last = 0;
+  st->a2_end = ST_A(st)[GD_DOF_THX2];
   publish(s);
   return GD_OK;
 }
@@ -1829,9 +1884,15 @@ int gd_sim_save(const gd_sim *s, gd_sim_snapshot *out, gd_error *err) {
   _Static_assert(sizeof(sim_dyn) <= sizeof out->bytes, "snapshot too small");
   memset(out, 0, sizeof *out);
   sim_dyn st = s->st;
-  const hist_point *hs = s->hist + s->h0;
-  st.last0 = hs[s->nh >= 2 ? s->nh - 2 : 0];
-  st.last1 = hs[s->nh - 1];
+  if (st.fast_last) {
+    point_start(&s->st, &st.last0);
+    point_end(&s->st, &st.last1);
+    st.fast_last = 0; /* restored as history points */
+  } else {
+    const hist_point *hs = s->hist + s->h0;
+    st.last0 = hs[s->nh >= 2 ? s->nh - 2 : 0];
+    st.last1 = hs[s->nh - 1];
+  }
   memcpy(out->bytes, &st, sizeof st);
   out->size = sizeof s->st;
   return GD_OK;
@@ -1846,6 +1907,8 @@ int gd_sim_restore(gd_sim *s, const gd_sim_snapshot *in, gd_error *err) {
     GD_FAIL(err, GD_EINVAL, "gd_sim_restore: not a geardyn sim snapshot");
   if (st.sched_pos > s->sch_n && s->sch_n > 0)
     GD_FAIL(err, GD_EINVAL, "gd_sim_restore: schedule position beyond the schedule set");
+  if (st.ic < 0 || st.ic > 2 || st.ip < 0 || st.ip > 2 || st.ic == st.ip || st.fast_last != 0)
+    GD_FAIL(err, GD_EINVAL, "gd_sim_restore: not a geardyn sim snapshot");
   s->st = st;
   s->h0 = 0;
   s->hist[0] = st.last0;
