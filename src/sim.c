@@ -1521,16 +1521,23 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
     *rc = diverged(s, me, err);
     return 1;
   }
-  const unsigned long long switches0 = st->stats.load_switches;
   if (st->sliding) {
-    /* the law evaluated at the step end while sliding (as in the general loop) */
-    double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
-    if (st->load_high ? s_end < s->thr_down : s_end > s->thr_up) {
-      toggle_load(s);
-      st->stats.sliding_switches++;
-      st->sliding = SLIDE_HOLD;
-    }
-    if (st->stats.load_switches == switches0) st->sliding--;
+    /* the law evaluated at the step end while sliding (toggle_load as in the general loop,
+       without branches: while sliding the switch is as likely as not at every step, which no
+       branch predictor foresees; without a switch the jump is 0.0 and changes nothing) */
+    const double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
+    const int hi = st->load_high;
+    const int sw = hi ? s_end < s->thr_down : s_end > s->thr_up;
+    const double T2n = hi ? s->T20 : s->T2hi;
+    const double da = sw ? (T2n - st->T2) * s->iM2 : 0.0;
+    ST_A(st)[GD_DOF_THX2] += da;
+    ST_APREV(st)[GD_DOF_THX2] += da;
+    st->T2 = sw ? T2n : st->T2;
+    st->load_high = hi ^ sw;
+    st->last_switch = sw ? st->t : st->last_switch;
+    st->stats.load_switches += (unsigned)sw;
+    st->stats.sliding_switches += (unsigned)sw;
+    st->sliding = sw ? SLIDE_HOLD : st->sliding - 1;
   }
   /* the rest of make_state_me */
   o->t = target;
