@@ -839,26 +839,27 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
   double vq = hsum2(sbq) + c2 * vap, vv = hsum2(sbv) + c1 * vap;
   kpos kp = {0, 0.0};
   if (s->tab_mode != 0) kp = kpos_at(s, tc.uw + qx1 * s->tab_istep);
-  mesh_finish(s, &tc, qx1, kp, vp5[0], vq, vv, me);
+  mesh_eval mp; /* in registers: only the accepted iterate's values reach *me */
+  mesh_finish(s, &tc, qx1, kp, vp5[0], vq, vv, &mp);
   s->st.stats.newton_iterations++;
 
   /* Sherman-Morrison on y = B^-1 (-R(ap)): V.y = -Vd.ap - Vd.z + V.yt - fm V.u, f = ke (V.y)
      / (1 + ke V.u), da = y - f u; then a = -z - (fm + f) u in the diagonal rows and
      ap + yt - (fm + f) u in the tilt rows. The mesh force is linearised about the predictor
      in the branch of h(p) given by lin (the predictor's first) */
-  const double k0 = me->k, e0 = me->e, ed0 = me->ed, pp = me->p, pdp = me->pd, ep0 = me->ep;
+  const double k0 = mp.k, e0 = mp.e, ed0 = mp.ed, pp = mp.p, pdp = mp.pd, ep0 = mp.ep;
   /* the mesh force's dependence on th_x1 through k_m and the STE (a rank-one term V e5^T of
      J_a beside k_eff V V^T, so that Sherman-Morrison still solves it): lam = h^2/4 (h dk/dth -
      k h' de/dth) - h/2 c_m de/dth [contact] */
   const double kth = s->tab_mode != 0 ? s->kfac * table_slope(s, kp) : 0.0;
   const double y5b = -(AP[2][1] + Z[2][1]), u5 = jl->u[GD_DOF_THX1]; /* y5 = y5b - fm u5 */
-  double hl = me->h, lam = 0.0;
+  double hl = mp.h, lam = 0.0;
   const double vy0 = -hsum2(sap) - hsum2(sz) + vyt; /* V.y without the mesh force */
   const double vq0 = vq, vv0 = vv;
   const kpos kp0 = kp;
-  int lin = me->branch;
-  double fml = me->fm, hpl = me->hp;
-  int onl = me->on;
+  int lin = mp.branch;
+  double fml = mp.fm, hpl = mp.hp;
+  int onl = mp.on;
   double vy = 0.0, f = 0.0, ke = 0.0;
   double da3[2], da4[2], a3[2], a4[2], a5[2], da5[2], vda = 0.0, vx1n = 0.0;
   for (int pass = 0;; pass++) {
