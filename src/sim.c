@@ -146,6 +146,9 @@ typedef struct jac_level {
   double vu_plain;   /* V.u over the rows without the tilt blocks */
   _Alignas(16) double ibd[GD_NDOF];
   double u[GD_NDOF]; /* ibd V: B^-1 V without the gyroscopic blocks */
+  /* per gear pairs (lane g: gear g) for the tilt blocks: u of th_x, the tilt diagonal */
+  _Alignas(16) double ux2[2];
+  double bd0[2], bd1[2];
 } jac_level;
 
 struct gd_sim {
@@ -171,6 +174,8 @@ struct gd_sim {
      max |k_m''| of the cubic table per rad^2 (+inf without one: no bound), e_r ord^2 and
      e_r ord of the STE */
   double k2max, ste_d2, ste_d1;
+  _Alignas(16) double vy2[2];      /* V of thy and thz per gear (lane g: gear g) */
+  double vz2[2];
   double vnorm_all;                /* max |V_i| rscale_i over all rows */
   int exact_test;                  /* gdi_sim_exact_test: the exact test decides, both counted */
   unsigned long long test_counts[4];
@@ -621,6 +626,9 @@ static void level_fill(const gd_sim *s, double h, jac_level *lv) {
       int i = 6 * g + 3 + j;
       lv->bd[g][j] = s->M[i] + c1 * s->C[i] + c2 * s->K[i];
     }
+    lv->ux2[g] = lv->u[6 * g + 5];
+    lv->bd0[g] = lv->bd[g][0];
+    lv->bd1[g] = lv->bd[g][1];
   }
 }
 
@@ -771,20 +779,18 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
     sbv += VV * bv;
     sap += VD * ap;
   }
-  /* the predictor's rows 3..5 of each gear (tilts, spin): the gyroscopic terms, the tilt
-     blocks and the STE anchor need them */
-  double ap3[2], ap4[2], ap5[2], vp3[2], vp4[2], vp5[2], p3[2], p4[2];
-  for (int g = 0; g < 2; g++) {
-    int k = 3 * g;
-    ap3[g] = AP[k + 1][1];
-    ap4[g] = AP[k + 2][0];
-    ap5[g] = AP[k + 2][1];
-    vp3[g] = BV[k + 1][1] + c1 * ap3[g];
-    vp4[g] = BV[k + 2][0] + c1 * ap4[g];
-    vp5[g] = BV[k + 2][1] + c1 * ap5[g];
-    p3[g] = Z[k + 1][1];
-    p4[g] = Z[k + 2][0];
-  }
+  /* the predictor's rows 3..5 of each gear (tilts, spin) as gear pairs (lane g: gear g, the
+     same operations as per gear): the gyroscopic terms, the tilt blocks and the STE anchor
+     need them */
+  const v2d AP3 = __builtin_shufflevector(AP[1], AP[4], 1, 3);
+  const v2d AP4 = __builtin_shufflevector(AP[2], AP[5], 0, 2);
+  const v2d AP5 = __builtin_shufflevector(AP[2], AP[5], 1, 3);
+  const v2d VP3 = __builtin_shufflevector(BV[1], BV[4], 1, 3) + C1 * AP3;
+  const v2d VP4 = __builtin_shufflevector(BV[2], BV[5], 0, 2) + C1 * AP4;
+  const v2d VP5 = __builtin_shufflevector(BV[2], BV[5], 1, 3) + C1 * AP5;
+  const v2d P3 = __builtin_shufflevector(Z[1], Z[4], 1, 3);
+  const v2d P4 = __builtin_shufflevector(Z[2], Z[5], 0, 2);
+  const double ap5[2] = {AP5[0], AP5[1]}, vp5[2] = {VP5[0], VP5[1]};
   double qx1 = BQ[2][1] + c2 * ap5[0];
   time_ctx tc;
   ctx_make(s, s, t1, n1, qx1, &tc);
@@ -803,36 +809,31 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
      r - c y_x. Its u = B^-1 V, and yt = B^-1 (-(C bv + K bq + B ap + G(vp))) without the mesh
      force (y = yt - fm u there); up, the tilt blocks' u without the c column, serves the
      further corrections below, which keep the plain blocks */
-  double gg0 = jl->cj[0] * (s->w[0] + vp5[0]);
-  double gg1 = jl->cj[1] * (s->w[1] + vp5[1]);
-  double det0 = jl->bt[0] * jl->bt[0] + gg0 * gg0, det1 = jl->bt[1] * jl->bt[1] + gg1 * gg1;
+  const v2d CJ = ld2(jl->cj), BT = ld2(jl->bt), W2 = ld2(s->w);
+  const v2d GG2 = CJ * (W2 + VP5);
+  const v2d DET = BT * BT + GG2 * GG2;
   /* 1 / (det0 det1) by one Newton step for the reciprocal from its value at the start's spin
      rates (idd_n, divided while pass 1 runs): relative error (1 - D idd_n)^2, ~1e-16 for a
      spin change of 1e-3 within a step; it enters only the Jacobian */
-  double dd = det0 * det1;
+  double dd = DET[0] * DET[1];
   double idd = idd_n * (2.0 - dd * idd_n);
-  double gb[2][2] = {{jl->bt[0] * det1 * idd, gg0 * det1 * idd},
-                     {jl->bt[1] * det0 * idd, gg1 * det0 * idd}};
-  double u3[2], u4[2], yt3[2], yt4[2];
-  double vu = jl->vu_plain, vyt = 0.0, vapt = 0.0;
-  for (int g = 0; g < 2; g++) {
-    int o = 6 * g, k = 3 * g;
-    double b0 = gb[g][0], b1 = gb[g][1];
-    double cy = jl->cj[g] * vp4[g], cz = -jl->cj[g] * vp3[g];
-    double ux = jl->u[o + 5], yx = -(AP[k + 2][1] + Z[k + 2][1]); /* y_x = yx - fm ux */
-    double w3 = V[o + 3] - cy * ux, w4 = V[o + 4] - cz * ux;
-    u3[g] = b0 * w3 - b1 * w4;
-    u4[g] = b1 * w3 + b0 * w4;
-    /* gyroscopic terms with the absolute spin rate: +J W thz' in row thy, -J W thy' in thz */
-    double jw = s->J[g] * (s->w[g] + vp5[g]);
-    double r3 = -(p3[g] + jl->bd[g][0] * ap3[g] + jw * vp4[g]) - cy * yx;
-    double r4 = -(p4[g] + jl->bd[g][1] * ap4[g] - jw * vp3[g]) - cz * yx;
-    yt3[g] = b0 * r3 - b1 * r4;
-    yt4[g] = b1 * r3 + b0 * r4;
-    vu += V[o + 3] * u3[g] + V[o + 4] * u4[g];
-    vyt += V[o + 3] * yt3[g] + V[o + 4] * yt4[g];
-    vapt += V[o + 3] * ap3[g] + V[o + 4] * ap4[g];
-  }
+  /* the blocks' inverse, {b, g} / det per gear */
+  const v2d DETS = __builtin_shufflevector(DET, DET, 1, 0), IDD = bc2(idd);
+  const v2d B0 = BT * DETS * IDD, B1 = GG2 * DETS * IDD;
+  const v2d CY = CJ * VP4, CZ = -CJ * VP3;
+  const v2d ZX = __builtin_shufflevector(Z[2], Z[5], 1, 3);
+  const v2d UX = ld2(jl->ux2), YX = -(AP5 + ZX); /* y_x = yx - fm ux */
+  const v2d VY = ld2(s->vy2), VZ = ld2(s->vz2);
+  const v2d W3 = VY - CY * UX, W4 = VZ - CZ * UX;
+  const v2d U3 = B0 * W3 - B1 * W4, U4 = B1 * W3 + B0 * W4;
+  /* gyroscopic terms with the absolute spin rate: +J W thz' in row thy, -J W thy' in thz */
+  const v2d JW = ld2(s->J) * (W2 + VP5);
+  const v2d R3 = -(P3 + ld2(jl->bd0) * AP3 + JW * VP4) - CY * YX;
+  const v2d R4 = -(P4 + ld2(jl->bd1) * AP4 - JW * VP3) - CZ * YX;
+  const v2d YT3 = B0 * R3 - B1 * R4, YT4 = B1 * R3 + B0 * R4;
+  const v2d XU = VY * U3 + VZ * U4, XY = VY * YT3 + VZ * YT4, XA = VY * AP3 + VZ * AP4;
+  const double vu = (jl->vu_plain + XU[0]) + XU[1], vyt = (0.0 + XY[0]) + XY[1];
+  const double vapt = (0.0 + XA[0]) + XA[1];
 
   /* the mesh at the predictor: V.q = V.bq + h^2/4 V.ap, V.v = V.bv + h/2 V.ap */
   double vap = hsum2(sap) + vapt;
@@ -869,11 +870,13 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
     f = (ke * vy + lam * (y5b - fml * u5)) / (1.0 + ke * vu + lam * u5);
     double G = fml + f;
     const v2d GG = bc2(G);
+    const v2d DA3 = YT3 - GG * U3, DA4 = YT4 - GG * U4;
+    const v2d A3 = AP3 + DA3, A4 = AP4 + DA4;
     for (int g = 0; g < 2; g++) {
-      da3[g] = yt3[g] - G * u3[g];
-      da4[g] = yt4[g] - G * u4[g];
-      a3[g] = ap3[g] + da3[g];
-      a4[g] = ap4[g] + da4[g];
+      da3[g] = DA3[g];
+      da4[g] = DA4[g];
+      a3[g] = A3[g];
+      a4[g] = A4[g];
     }
     for (int g = 0; g < 2; g++) {
       int o = 6 * g, k = 3 * g;
@@ -1282,6 +1285,10 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
     s->qscale[i] = rot ? s->rb[gear] : 1.0;
   }
   for (int i = 0; i < GD_NDOF; i++) s->Vd[i] = (i % 6 == 3 || i % 6 == 4) ? 0.0 : s->V[i];
+  for (int gi = 0; gi < 2; gi++) {
+    s->vy2[gi] = s->V[6 * gi + 3];
+    s->vz2[gi] = s->V[6 * gi + 4];
+  }
   /* inverse Jacobian diagonals of the dyadic sub-step sizes */
   for (int L = 0; L <= s->maxh; L++) {
     level_fill(s, s->dt / (double)(1LL << L), &s->lev[L]);
