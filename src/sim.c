@@ -1572,6 +1572,12 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
   const long long n1 = st->n + 1;
   const double tn = (double)st->n * dt;
   const double target = (double)n1 * dt;
+  /* the common case first; its trial, if not committed there, is the loop's first */
+  int trial = 0, trial_rc = GD_OK;
+  if (s->sch_n == 0 && st->t == tn) {
+    if (step_fast(s, n1, target, &trial_rc, err)) return trial_rc;
+    trial = 1;
+  }
   const long long KU = s->KU; /* nominal step in units of dt / 2^maxh */
   const double hmin = s->hmin;
   long long kend = KU;
@@ -1583,12 +1589,6 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
   mesh_eval *const mep = &s->out_me;
   hist_point p0, p1;
 
-  /* the common case first; its trial, if not committed there, is the loop's first */
-  int trial = 0, trial_rc = GD_OK;
-  if (s->sch_n == 0 && st->t == tn) {
-    if (step_fast(s, n1, target, &trial_rc, err)) return trial_rc;
-    trial = 1;
-  }
   /* the last accepted point starts this step's history (no copy while there is room; after
      a fast step it is in the buffers) */
   if (st->fast_last) {
