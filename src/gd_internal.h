@@ -36,6 +36,17 @@ size_t gdi_text_check(const char *s, size_t len);
    below the remainder. Off: the bound decides first (the default) */
 int gdi_sim_exact_test(gd_sim *s, int on, unsigned long long counts[4]);
 
+/* two versions of a hot function chosen at load time (GCC's function multiversioning, an
+   ifunc): x86-64-v4 (AVX-512) and the baseline; they must compute the same bits (lane-wise
+   IEEE operations with -ffp-contract=off, sums in a fixed order). -DGD_NO_CLONES: baseline
+   only */
+#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__) && \
+    !defined(GD_NO_CLONES)
+#define GD_HOT_CLONES __attribute__((target_clones("arch=x86-64-v4", "default")))
+#else
+#define GD_HOT_CLONES
+#endif
+
 #define GD_FAIL(err, code, ...) return gdi_fail((err), (code), __VA_ARGS__)
 
 #endif

@@ -446,13 +446,17 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
   gd_error serr = {0};
   serr.warn = err ? err->warn : NULL;
   serr.warn_ctx = err ? err->warn_ctx : NULL;
+  /* steps to the next time-series row and checkpoint (n is a multiple of them there): counted
+     down, not n % every, a 64-bit division in every step */
+  unsigned long long to_row = every - n % every;
+  unsigned long long to_ck = ck_steps ? ck_steps - n % ck_steps : 0;
   while (n < nsteps) {
     if (opts->stop && *opts->stop) {
       stop_code = GD_EINTERRUPT;
       snprintf(stop_msg, sizeof stop_msg, "interrupted at t = %.9g s", gd_sim_state(x.sim)->t);
       break;
     }
-    gdi_stats_before_step(&acc, (double)(n + 1) * dt, x.sim);
+    if (!acc.have_switches0) gdi_stats_before_step(&acc, (double)(n + 1) * dt, x.sim);
     gdi_state_scalars(&sa, gd_sim_state(x.sim));
     int src = gd_sim_step(x.sim, &serr);
     if (src != GD_OK) {
@@ -477,14 +481,18 @@ int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_
       }
       kp++;
     }
-    if (n % every == 0) {
+    if (--to_row == 0) {
+      to_row = every;
       gdi_state_row(sb, row);
       if ((rc = gdi_writer_row(x.ts, row, err))) goto fail;
     }
-    if (ck_steps && n % ck_steps == 0 && n < nsteps) {
-      /* periodic checkpoint: outputs flushed, their lengths recorded with the state */
-      rc = checkpoint(&x, &k, n, kp, ck_every, wall_before + (now_s() - wall0), &acc, err);
-      if (rc) goto fail;
+    if (ck_steps && --to_ck == 0) {
+      to_ck = ck_steps;
+      if (n < nsteps) {
+        /* periodic checkpoint: outputs flushed, their lengths recorded with the state */
+        rc = checkpoint(&x, &k, n, kp, ck_every, wall_before + (now_s() - wall0), &acc, err);
+        if (rc) goto fail;
+      }
     }
     if (opts->progress && (n & 1023) == 0) {
       double tw = now_s();

@@ -35,12 +35,7 @@ enum {
    stack; the step is bound by its stores) and the baseline. Both compute the same bits: the
    expressions are IEEE operations lane by lane with contraction off (-ffp-contract=off), and
    every sum has a fixed order. valgrind, which has no AVX-512, gets the baseline */
-#if defined(__x86_64__) && defined(__linux__) && defined(__GNUC__) && !defined(__clang__) && \
-    !defined(GD_NO_CLONES)
-#define GD_STEP_CLONES __attribute__((target_clones("arch=x86-64-v4", "default")))
-#else
-#define GD_STEP_CLONES
-#endif
+#define GD_STEP_CLONES GD_HOT_CLONES
 
 /* |ord (phi1 - reference)| below which the STE's slow phase comes from its Taylor series about
    the reference: terms to d^5 (sin) and d^4 (cos) leave d^7/5040, d^6/720 < 1.4e-21 */
