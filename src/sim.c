@@ -1502,8 +1502,7 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
     double se = s->sigma2 * (s->w[1] + st->bv[in][GD_DOF_THX2]);
     if (st->load_high ? se < s->thr_down : se > s->thr_up) return 0;
   }
-  /* commit (accept() without the copies) and the public q, v, a */
-  gd_state *o = &s->out;
+  /* commit (accept() without the copies) */
   const double h = target - st->t;
   st->h_prev = h;
   if (st->sliding) st->stats.sliding_time += h;
@@ -1514,9 +1513,6 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
   st->ic = in;
   st->a2_end = st->ba[in][GD_DOF_THX2];
   st->fast_last = 1;
-  memcpy(o->q, st->bq[in], sizeof o->q);
-  memcpy(o->v, st->bv[in], sizeof o->v);
-  memcpy(o->a, st->ba[in], sizeof o->a);
   st->t = target;
   st->stats.steps++;
   st->n = n1;
@@ -1542,20 +1538,9 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
     st->stats.sliding_switches += (unsigned)sw;
     st->sliding = sw ? SLIDE_HOLD : st->sliding - 1;
   }
-  /* the rest of make_state_me */
-  o->t = target;
-  o->v[GD_DOF_THX1] = s->w[0] + ST_V(st)[GD_DOF_THX1];
-  o->v[GD_DOF_THX2] = s->w[1] + ST_V(st)[GD_DOF_THX2];
-  o->a[GD_DOF_THX2] = ST_A(st)[GD_DOF_THX2]; /* with a load jump since */
-  o->T1 = me->T1;
-  o->T2 = st->T2;
-  o->k_m = me->k_t;
-  o->p = me->p;
-  o->h = me->h;
-  o->mesh_force = me->fm;
-  o->dte = s->rb[0] * ST_Q(st)[GD_DOF_THX1] + s->rb[1] * ST_Q(st)[GD_DOF_THX2];
-  o->contact = s->b > 0.0 ? st->contact : (me->p >= 0.0 ? 1 : -1);
-  o->load_high = st->load_high;
+  /* the public state, after the load jump (if any) */
+  make_state_me(s, me, target, ST_Q(st), ST_V(st), ST_A(st), st->T2, st->contact, st->load_high,
+                &s->out);
   *rc = GD_OK;
   return 1;
 }
