@@ -93,6 +93,16 @@ static int resample(const double *t, const double *x, size_t n, double from, dou
   return rc;
 }
 
+/* the distinct column indices of use[0..n-1] into cols, in column order; their count */
+static size_t column_set(const int *use, size_t n, int *cols) {
+  bool want[GD_COLUMNS] = {false};
+  for (size_t k = 0; k < n; k++) want[use[k]] = true;
+  size_t m = 0;
+  for (int c = 0; c < GD_COLUMNS; c++)
+    if (want[c]) cols[m++] = c;
+  return m;
+}
+
 int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out,
                gd_error *err) {
   if (!outdir || !out) GD_FAIL(err, GD_EINVAL, "analyze: no output directory or result");
@@ -138,16 +148,9 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   /* only the columns used below (t, the observable, p, thx1; the Poincare samples: t and the
      observable): a 100 s run's series is 32 columns of 16 MB each. Each index once (the
      observable may be one of the others). */
-  int ts_cols[4], ps_cols[2];
-  size_t nts = 0, nps = 0;
   const int ts_use[4] = {ic_t, ic_obs, ic_p, ic_th}, ps_use[2] = {ic_t, ic_obs};
-  for (int k = 0; k < 4; k++) {
-    bool seen = false;
-    for (size_t j = 0; j < nts; j++) seen = seen || ts_cols[j] == ts_use[k];
-    if (!seen) ts_cols[nts++] = ts_use[k];
-  }
-  for (int k = 0; k < 2; k++)
-    if (k == 0 || ps_use[k] != ps_use[0]) ps_cols[nps++] = ps_use[k];
+  int ts_cols[GD_COLUMNS], ps_cols[GD_COLUMNS];
+  size_t nts = column_set(ts_use, 4, ts_cols), nps = column_set(ps_use, 2, ps_cols);
   gd_series ts = {0}, ps = {0};
   rc = gd_series_read_columns(outdir, "timeseries", ts_cols, nts, &ts, err);
   if (rc != GD_OK) return rc;

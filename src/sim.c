@@ -640,6 +640,30 @@ static inline const jac_level *jacobian_level(const gd_sim *s, double h, jac_lev
   return buf;
 }
 
+/* 1 / (det0 det1) of the two tilt blocks at the start's spin rates (divided while the step's
+   pass 1 runs; tilt_inverse refines it) */
+static inline double tilt_idd_start(const gd_sim *s, const jac_level *jl, const double *v0) {
+  double g0 = jl->cj[0] * (s->w[0] + v0[GD_DOF_THX1]), g1 = jl->cj[1] * (s->w[1] + v0[GD_DOF_THX2]);
+  return 1.0 / ((jl->bt[0] * jl->bt[0] + g0 * g0) * (jl->bt[1] * jl->bt[1] + g1 * g1));
+}
+
+/* the tilt blocks' inverse per gear (lane g: gear g), [[b, g], [-g, b]]^-1 = [[b, -g], [g, b]]
+   / det with g = h/2 J W at the spin rates W = w + VP5: *B0 = b / det, *B1 = g / det. 1 /
+   (det0 det1) by one Newton step for the reciprocal from idd_n (tilt_idd_start): relative
+   error (1 - D idd_n)^2, ~1e-16 for a spin change of 1e-3 within a step; it enters only the
+   Jacobian */
+static inline __attribute__((always_inline)) void tilt_inverse(const gd_sim *s,
+                                                               const jac_level *jl, double idd_n,
+                                                               v2d VP5, v2d *B0, v2d *B1) {
+  const v2d BT = ld2(jl->bt), GG2 = ld2(jl->cj) * (ld2(s->w) + VP5);
+  const v2d DET = BT * BT + GG2 * GG2;
+  const double dd = DET[0] * DET[1];
+  const double idd = idd_n * (2.0 - dd * idd_n);
+  const v2d DETS = __builtin_shufflevector(DET, DET, 1, 0), IDD = bc2(idd);
+  *B0 = BT * DETS * IDD;
+  *B1 = GG2 * DETS * IDD;
+}
+
 /* the further corrections of newmark (rare: a contact branch crossed, or the dropped Jacobian
    terms large): plain Newton on the full residual, scalar, from newmark's iterate in (q, v, a,
    *me). What newmark had formed is formed again from its inputs (the same expressions, so the
@@ -662,19 +686,9 @@ static __attribute__((noinline)) int newmark_more(gd_sim *s, double t0, double t
   time_ctx tc;
   ctx_make(s, s, t1, n1, qx1, &tc);
   /* the tilt blocks' inverse as newmark's: gb[gear] = {b / det, g / det} */
-  double gb[2][2];
-  {
-    double g0 = jl->cj[0] * (s->w[0] + v0[GD_DOF_THX1]), g1 = jl->cj[1] * (s->w[1] + v0[GD_DOF_THX2]);
-    double idd_n = 1.0 / ((jl->bt[0] * jl->bt[0] + g0 * g0) * (jl->bt[1] * jl->bt[1] + g1 * g1));
-    double gg0 = jl->cj[0] * (s->w[0] + vp50), gg1 = jl->cj[1] * (s->w[1] + vp51);
-    double det0 = jl->bt[0] * jl->bt[0] + gg0 * gg0, det1 = jl->bt[1] * jl->bt[1] + gg1 * gg1;
-    double dd = det0 * det1;
-    double idd = idd_n * (2.0 - dd * idd_n);
-    gb[0][0] = jl->bt[0] * det1 * idd;
-    gb[0][1] = gg0 * det1 * idd;
-    gb[1][0] = jl->bt[1] * det0 * idd;
-    gb[1][1] = gg1 * det0 * idd;
-  }
+  v2d B0, B1;
+  tilt_inverse(s, jl, tilt_idd_start(s, jl, v0), (v2d){vp50, vp51}, &B0, &B1);
+  const double gb[2][2] = {{B0[0], B1[0]}, {B0[1], B1[1]}};
   double u[GD_NDOF], y[GD_NDOF], r[GD_NDOF], base_q[GD_NDOF], base_v[GD_NDOF], da[GD_NDOF];
   for (int i = 0; i < GD_NDOF; i++) {
     u[i] = jl->u[i];
@@ -747,11 +761,7 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
   const double xf = extrap ? 2.0 : 1.0, xp = extrap ? 1.0 : 0.0;
   const double *restrict apv = extrap ? aprev : a0; /* multiplied by 0 without history */
   const v2d H = bc2(h), C1 = bc2(c1), C2 = bc2(c2), XF = bc2(xf), XP = bc2(xp);
-  double idd_n; /* 1 / (det0 det1) of the tilt blocks at the start's spin rates */
-  {
-    double g0 = jl->cj[0] * (s->w[0] + v0[GD_DOF_THX1]), g1 = jl->cj[1] * (s->w[1] + v0[GD_DOF_THX2]);
-    idd_n = 1.0 / ((jl->bt[0] * jl->bt[0] + g0 * g0) * (jl->bt[1] * jl->bt[1] + g1 * g1));
-  }
+  const double idd_n = tilt_idd_start(s, jl, v0);
 
   /* pass 1, per pair: bq = q0 + h v0 + h^2/4 a0, bv = v0 + h/2 a0 (q = bq + h^2/4 a, v = bv +
      h/2 a), the predictor ap, and the solution of the diagonal rows' linear part z = B^-1 (C bv
@@ -804,17 +814,9 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
      r - c y_x. Its u = B^-1 V, and yt = B^-1 (-(C bv + K bq + B ap + G(vp))) without the mesh
      force (y = yt - fm u there); up, the tilt blocks' u without the c column, serves the
      further corrections below, which keep the plain blocks */
-  const v2d CJ = ld2(jl->cj), BT = ld2(jl->bt), W2 = ld2(s->w);
-  const v2d GG2 = CJ * (W2 + VP5);
-  const v2d DET = BT * BT + GG2 * GG2;
-  /* 1 / (det0 det1) by one Newton step for the reciprocal from its value at the start's spin
-     rates (idd_n, divided while pass 1 runs): relative error (1 - D idd_n)^2, ~1e-16 for a
-     spin change of 1e-3 within a step; it enters only the Jacobian */
-  double dd = DET[0] * DET[1];
-  double idd = idd_n * (2.0 - dd * idd_n);
-  /* the blocks' inverse, {b, g} / det per gear */
-  const v2d DETS = __builtin_shufflevector(DET, DET, 1, 0), IDD = bc2(idd);
-  const v2d B0 = BT * DETS * IDD, B1 = GG2 * DETS * IDD;
+  v2d B0, B1;
+  tilt_inverse(s, jl, idd_n, VP5, &B0, &B1);
+  const v2d CJ = ld2(jl->cj), W2 = ld2(s->w);
   const v2d CY = CJ * VP4, CZ = -CJ * VP3;
   const v2d ZX = __builtin_shufflevector(Z[2], Z[5], 1, 3);
   const v2d UX = ld2(jl->ux2), YX = -(AP5 + ZX); /* y_x = yx - fm ux */
@@ -1345,29 +1347,39 @@ double gd_sim_last_event_time(const gd_sim *s) { return s ? s->st.last_event : -
 /* the slot after the last accepted point, where a trial step writes its end */
 static inline hist_point *next_slot(gd_sim *s) { return &s->hist[s->h0 + s->nh]; }
 
-/* commit the sub-step ending at t1 whose end is in next_slot(s) */
-static void accept(gd_sim *s, double t1) {
-  sim_dyn *st = &s->st;
-  hist_point *p = next_slot(s);
-  double h = t1 - st->t;
-  /* predictor history: the start acceleration of this sub-step (the current buffer becomes
-     ip) and its length */
+/* the state buffer neither current nor the start of the last sub-step */
+static inline int free_buf(const sim_dyn *st) { return 3 - st->ic - st->ip; }
+
+/* make the end of the sub-step to t1, already in the free buffer, the current state: the
+   current one becomes the start of the sub-step (its acceleration the predictor's a_prev),
+   and the ends' thx2 accelerations before load jumps and the load are kept for the
+   interpolant (point_start, point_end) */
+static void commit(sim_dyn *st, double t1) {
+  const double h = t1 - st->t;
   st->h_prev = h;
   if (st->sliding) st->stats.sliding_time += h;
   st->t_start = st->t;
   st->a2_start = st->a2_end;
   st->T2_step = st->T2;
-  const int in = 3 - st->ic - st->ip;
+  const int in = free_buf(st);
   st->ip = st->ic;
   st->ic = in;
+  st->a2_end = st->ba[in][GD_DOF_THX2];
   st->t = t1;
+  st->stats.steps++;
+}
+
+/* commit the sub-step ending at t1 whose end is in next_slot(s) */
+static void accept(gd_sim *s, double t1) {
+  sim_dyn *st = &s->st;
+  hist_point *p = next_slot(s);
+  const int in = free_buf(st);
+  memcpy(st->bq[in], p->q, sizeof st->bq[in]);
+  memcpy(st->bv[in], p->v, sizeof st->bv[in]);
+  memcpy(st->ba[in], p->a, sizeof st->ba[in]);
   p->t = t1;
   p->T2 = st->T2;
-  memcpy(ST_Q(st), p->q, sizeof ST_Q(st));
-  memcpy(ST_V(st), p->v, sizeof ST_V(st));
-  memcpy(ST_A(st), p->a, sizeof ST_A(st));
-  st->a2_end = p->a[GD_DOF_THX2];
-  st->stats.steps++;
+  commit(st, t1);
   s->nh++;
   if (s->h0 + s->nh >= HIST_CAP) {
     /* full (hundreds of sub-steps in one nominal step): keep the step's first point and the
@@ -1453,6 +1465,24 @@ static void toggle_load(gd_sim *s) {
     set_load(s, s->T2hi, 1);
 }
 
+/* the literal load law evaluated at a sub-step end while it slides on its threshold:
+   toggle_load without branches (the switch comes at about every other step, which no branch
+   predictor foresees; without one the jump is 0.0 and changes nothing). 1 if it switched, and
+   then the episode's countdown restarts */
+static inline __attribute__((always_inline)) int slide_toggle(gd_sim *s) {
+  sim_dyn *st = &s->st;
+  const double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
+  const int hi = st->load_high;
+  const int sw = hi ? s_end < s->thr_down : s_end > s->thr_up;
+  jump_load(s, sw ? (hi ? s->T20 : s->T2hi) : st->T2);
+  st->load_high = hi ^ sw;
+  st->last_switch = sw ? st->t : st->last_switch;
+  st->stats.load_switches += (unsigned)sw;
+  st->stats.sliding_switches += (unsigned)sw;
+  st->sliding = sw ? SLIDE_HOLD : st->sliding;
+  return sw;
+}
+
 /* divergence check of the accepted state with mesh evaluation me: a NaN or Inf anywhere in q,
    v, a shows in p or p' (each enters V.q or V.v, and NaN * 0 is NaN) */
 static int diverged(gd_sim *s, const mesh_eval *me, gd_error *err) {
@@ -1492,7 +1522,7 @@ static void point_end(const sim_dyn *st, hist_point *p) {
    gd_sim_step takes as its first trial (the same call) */
 static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *err) {
   sim_dyn *st = &s->st;
-  const int in = 3 - st->ic - st->ip;
+  const int in = free_buf(st);
   mesh_eval *const me = &s->out_me;
   *rc = newmark(s, st->t, target, n1, ST_Q(st), ST_V(st), ST_A(st), ST_APREV(st),
                 extrapolate(s, target - st->t), st->T2, st->bq[in], st->bv[in], st->ba[in], me);
@@ -1503,41 +1533,16 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
     if (st->load_high ? se < s->thr_down : se > s->thr_up) return 0;
   }
   /* commit (accept() without the copies) */
-  const double h = target - st->t;
-  st->h_prev = h;
-  if (st->sliding) st->stats.sliding_time += h;
-  st->t_start = st->t;
-  st->a2_start = st->a2_end;
-  st->T2_step = st->T2;
-  st->ip = st->ic;
-  st->ic = in;
-  st->a2_end = st->ba[in][GD_DOF_THX2];
+  commit(st, target);
   st->fast_last = 1;
-  st->t = target;
-  st->stats.steps++;
   st->n = n1;
   if (!(fabs(me->p) <= 1e-3)) {
     *rc = diverged(s, me, err);
     return 1;
   }
-  if (st->sliding) {
-    /* the law evaluated at the step end while sliding (toggle_load as in the general loop,
-       without branches: while sliding the switch is as likely as not at every step, which no
-       branch predictor foresees; without a switch the jump is 0.0 and changes nothing) */
-    const double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
-    const int hi = st->load_high;
-    const int sw = hi ? s_end < s->thr_down : s_end > s->thr_up;
-    const double T2n = hi ? s->T20 : s->T2hi;
-    const double da = sw ? (T2n - st->T2) * s->iM2 : 0.0;
-    ST_A(st)[GD_DOF_THX2] += da;
-    ST_APREV(st)[GD_DOF_THX2] += da;
-    st->T2 = sw ? T2n : st->T2;
-    st->load_high = hi ^ sw;
-    st->last_switch = sw ? st->t : st->last_switch;
-    st->stats.load_switches += (unsigned)sw;
-    st->stats.sliding_switches += (unsigned)sw;
-    st->sliding = sw ? SLIDE_HOLD : st->sliding - 1;
-  }
+  /* the sliding law at the step end; a whole nominal step without a switch counts down the
+     episode (as at the end of gd_sim_step), without a branch on the switch */
+  if (st->sliding) st->sliding -= !slide_toggle(s);
   /* the public state, after the load jump (if any) */
   make_state_me(s, me, target, ST_Q(st), ST_V(st), ST_A(st), st->T2, st->contact, st->load_high,
                 &s->out);
@@ -1585,7 +1590,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
   s->nh = 1;
   if (trial) {
     /* the fast path's trial, from the free buffer to the history slot */
-    const int in = 3 - st->ic - st->ip;
+    const int in = free_buf(st);
     fill_point(next_slot(s), target, st->bq[in], st->bv[in], st->ba[in], st->T2);
   }
   int have_me = 0;
@@ -1709,15 +1714,7 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
       st->last_event = t1;
       st->stats.events++;
     }
-    if (st->sliding && s->sch_n == 0) {
-      /* the law evaluated at the sub-step end while sliding */
-      double s_end = s->sigma2 * (s->w[1] + ST_V(st)[GD_DOF_THX2]);
-      if (st->load_high ? s_end < s->thr_down : s_end > s->thr_up) {
-        toggle_load(s);
-        st->stats.sliding_switches++;
-        st->sliding = SLIDE_HOLD;
-      }
-    }
+    if (st->sliding && s->sch_n == 0) slide_toggle(s);
     if (s->b > 0.0 && contact_state(s, mep->p) != st->contact && kind != 1) {
       /* a straddling step accepted (halve at dt / 2^max, or events exhausted) */
       st->contact = contact_state(s, mep->p);
