@@ -23,7 +23,7 @@ static int run_exit(int code) {
     case GD_OK: return CLI_OK;
     case GD_EINTERRUPT: return CLI_INTERRUPTED;
     case GD_EGEOMETRY: case GD_ERANGE: case GD_EINVAL: case GD_EFORMAT: case GD_EEXIST:
-    case GD_ESTATE: case GD_EUNSUP:
+    case GD_EOUTDIR: case GD_ESTATE: case GD_EUNSUP:
       return CLI_USAGE;
     default: return CLI_FAIL;
   }

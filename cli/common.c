@@ -87,6 +87,7 @@ int cli_exit_status(int code) {
     case GD_EFORMAT:
     case GD_EGEOMETRY:
     case GD_EEXIST:
+    case GD_EOUTDIR:
     case GD_EUNSUP:
       return CLI_USAGE;
     /* failures during the run */

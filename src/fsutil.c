@@ -158,6 +158,12 @@ int gdi_fs_check_new_dir(const char *outdir, gd_error *err) {
   GD_FAIL(err, GD_EIO, "%s: cannot create it: no existing parent directory", outdir);
 }
 
+/* the status of a refused mkdir: GD_EOUTDIR when the path is unusable (a refusal before any
+   work), GD_EIO when the system failed (a full disk, an I/O error: SPEC.md §3's failures) */
+static int mkdir_status(int e) {
+  return e == ENOSPC || e == EDQUOT || e == EIO || e == ENOMEM ? GD_EIO : GD_EOUTDIR;
+}
+
 int gdi_fs_make_dirs(const char *path, gd_error *err) {
   char buf[GD_PATH_MAX];
   if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf)
@@ -168,13 +174,13 @@ int gdi_fs_make_dirs(const char *path, gd_error *err) {
     *p = '\0';
     if (mkdir(buf, 0777) != 0 && errno != EEXIST) {
       int e = errno;
-      GD_FAIL(err, GD_EIO, "%s: cannot create %s: %s", path, buf, strerror(e));
+      GD_FAIL(err, mkdir_status(e), "%s: cannot create %s: %s", path, buf, strerror(e));
     }
     *p = '/';
   }
   if (mkdir(buf, 0777) != 0 && (errno != EEXIST || !gdi_fs_is_dir(buf))) {
     int e = errno;
-    GD_FAIL(err, GD_EIO, "%s: cannot create: %s", path, strerror(e));
+    GD_FAIL(err, mkdir_status(e), "%s: cannot create: %s", path, strerror(e));
   }
   return GD_OK;
 }
@@ -347,7 +353,7 @@ int gdi_fs_make_sibling(const char *outdir, const char *tag, char *tmp, size_t n
   while (len > 1 && base[len - 1] == '/') base[--len] = '\0';
   int k = snprintf(tmp, n, "%s.%s-XXXXXX", base, tag);
   if (k < 0 || (size_t)k >= n) GD_FAIL(err, GD_EINVAL, "%s: path too long", outdir);
-  if (!mkdtemp(tmp)) GD_FAIL(err, GD_EIO, "%s: cannot create a directory: %s", tmp,
+  if (!mkdtemp(tmp)) GD_FAIL(err, mkdir_status(errno), "%s: cannot create a directory: %s", tmp,
                              strerror(errno));
   return GD_OK;
 }

@@ -43,7 +43,9 @@ int gdi_fs_check_replace(const char *outdir, gd_error *err);
    (GD_EIO naming outdir otherwise). Creates nothing. */
 int gdi_fs_check_new_dir(const char *outdir, gd_error *err);
 
-/* mkdir -p path (missing parents too); GD_EIO naming path if one cannot be created */
+/* mkdir -p path (missing parents too); GD_EOUTDIR naming path if one cannot be created (the
+   checks cannot foresee every refusal: a special file system, root's access() passing),
+   GD_EIO if the system failed (a full disk, an I/O error) */
 int gdi_fs_make_dirs(const char *path, gd_error *err);
 
 /* remove every gdi_fs_is_geardyn_name entry of dir (trees too), leaving anything else;
@@ -74,7 +76,8 @@ int gdi_fs_read_all(const char *path, char **data, size_t *len, gd_error *err);
 /* truncate path to size bytes */
 int gdi_fs_truncate(const char *path, long long size, gd_error *err);
 
-/* create a fresh empty sibling directory of outdir ("OUTDIR.tmp-XXXXXX") in tmp (n bytes) */
+/* create a fresh empty sibling directory of outdir ("OUTDIR.tmp-XXXXXX") in tmp (n bytes);
+   GD_EOUTDIR if it cannot be */
 int gdi_fs_make_sibling(const char *outdir, const char *tag, char *tmp, size_t n,
                         gd_error *err);
 

@@ -59,7 +59,10 @@ typedef struct gd_run_result {
 GD_API int gd_run_check_outdir(const gd_run_opts *opts, gd_error *err);
 
 /// Run case c into opts->outdir: time series, Poincaré samples, summary. Outputs are complete
-/// and valid whatever the status (complete, diverged, interrupted). Nullable: err, result.
+/// and valid whatever the status (complete, diverged, interrupted). GD_EOUTDIR when OUTDIR (or
+/// its parents, or the sibling that --force fills) cannot be created (GD_EIO if the system
+/// failed there: a full disk): nothing was written then.
+/// Nullable: err, result.
 GD_API int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result,
                   gd_error *err);
 

@@ -30,7 +30,8 @@ extern "C" {
   X(GD_ESTATE, -10, "call out of order")                                    \
   X(GD_EGEOMETRY, -11, "unphysical gear geometry")                          \
   X(GD_EINTERRUPT, -12, "interrupted")                                      \
-  X(GD_EEXIST, -13, "output already exists")
+  X(GD_EEXIST, -13, "output already exists")                                \
+  X(GD_EOUTDIR, -14, "output directory could not be created")
 
 /// Status codes: GD_OK (0) or a negative error.
 typedef enum gd_status {

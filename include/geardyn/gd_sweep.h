@@ -155,7 +155,8 @@ GD_API int gd_sweep_check_outdir(const gd_sweep_opts *o, gd_error *err);
 /// Run the sweep into opts->outdir with OpenMP: writes sweep.yaml (new sweeps), appends each
 /// completed row to points.journal (fsync'd), and when every row is done writes sweep.h5,
 /// sweep.csv and poincare.csv atomically. With opts->resume the rows in the journal are kept.
-/// Returns GD_OK, GD_EINTERRUPT (journal intact, tables not written), GD_EIO, or a build error.
+/// Returns GD_OK, GD_EINTERRUPT (journal intact, tables not written), GD_EIO, GD_EOUTDIR (OUTDIR
+/// could not be created; nothing written), or a build error.
 /// Nullable: sum, err.
 GD_API int gd_sweep_run(const gd_sweep_def *d, const gd_sweep_opts *o, gd_sweep_summary *sum,
                         gd_error *err);

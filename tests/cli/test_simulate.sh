@@ -60,6 +60,17 @@ check "bad case creates no parent either" test ! -e "$work/new"
 : > "$work/afile"
 "$bin" simulate "${short[@]}" -o "$work/afile" --quiet 2> /dev/null
 check "file as OUTDIR exits 2" test $? -eq 2
+# OUTDIRs that cannot be created are refused before any work, exit 2 (SPEC.md §3), not a run
+# failure: a 300-character name, and on Linux one in /proc, which root's access() passes and
+# only mkdir refuses
+long="$work/$(printf 'x%.0s' $(seq 300))"
+"$bin" simulate "${short[@]}" -o "$long" --quiet 2> /dev/null
+check "OUTDIR name over NAME_MAX exits 2" test $? -eq 2
+if [ -d /proc/self ]; then
+  "$bin" simulate "${short[@]}" -o /proc/geardyn-test --quiet 2> "$work/err"
+  check "OUTDIR in /proc exits 2" test $? -eq 2
+  check "OUTDIR in /proc: message says it cannot be created" grep -q "cannot create" "$work/err"
+fi
 "$bin" simulate "${short[@]}" --bogus -o "$work/u" 2> /dev/null
 check "unknown option exits 2" test $? -eq 2
 "$bin" simulate "${short[@]}" 2> /dev/null

@@ -43,6 +43,14 @@ check "[ $? -eq 2 ]" "malformed A:B:N: exit 2"
 check "[ $? -eq 2 ]" "N = 0: exit 2"
 "$BIN" sweep $S --param mesh.stiffness_scale --values 0.1:1:3 2>/dev/null
 check "[ $? -eq 2 ]" "no -o: exit 2"
+"$BIN" sweep $S --param mesh.stiffness_scale --values 0.1:1:3 -o "$T/$(printf 'x%.0s' $(seq 300))" 2>/dev/null
+check "[ $? -eq 2 ]" "OUTDIR name over NAME_MAX: exit 2"
+if [ -d /proc/self ]; then
+  # root's access() passes /proc; only mkdir refuses it: still before any work
+  "$BIN" sweep $S --param mesh.stiffness_scale --values 0.1:1:3 -o /proc/geardyn-test 2>"$T/err"
+  check "[ $? -eq 2 ]" "OUTDIR in /proc: exit 2"
+  check "grep -q 'cannot create' '$T/err'" "OUTDIR in /proc: message says it cannot be created"
+fi
 
 # the same sweep on 1 and 2 threads: identical bytes
 G="--param mesh.stiffness_scale --values 0.05:1:6 --param drive.frequency --values 900:1200:2"

@@ -375,6 +375,17 @@ static void outdir_checks(void) {
   GD_CHECK(strstr(err.msg, "notes.txt") != NULL);
   remove(p);
   GD_CHECK_STATUS(gdi_fs_check_outdir(f, true, &err), GD_EIO); /* a file */
+  /* what the checks cannot foresee, mkdir refuses: GD_EOUTDIR (the CLI's exit 2), not a run's
+     I/O failure; a name over NAME_MAX (255), and a file as an ancestor */
+  char longp[700];
+  int nl = snprintf(longp, sizeof longp, "%s/", dir);
+  for (int i = 0; i < 300 && nl < (int)sizeof longp - 1; i++) longp[nl++] = 'x';
+  longp[nl] = '\0';
+  GD_CHECK_STATUS(gdi_fs_make_dirs(longp, &err), GD_EOUTDIR);
+  GD_CHECK(strstr(err.msg, "cannot create") != NULL);
+  snprintf(longp, sizeof longp, "%s/below/it", f);
+  GD_CHECK_STATUS(gdi_fs_make_dirs(longp, &err), GD_EOUTDIR);
+  GD_CHECK(!gdi_fs_exists(longp));
   snprintf(p, sizeof p, "%s/summary.json", dir);
   /* the swap replaces the directory as a whole */
   char nd[320];
