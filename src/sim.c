@@ -1550,19 +1550,14 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
   return 1;
 }
 
-int gd_sim_step(gd_sim *s, gd_error *err) {
-  if (!s) GD_FAIL(err, GD_EINVAL, "gd_sim_step: sim is NULL");
+/* the nominal step n1 - 1 -> n1 (grid times tn -> target) in sub-steps: events, halving, the
+   load schedule; trial = 1 if the fast path's trial (status trial_rc, its end in the free
+   buffer and out_me) is the first sub-step's. Apart from gd_sim_step, so that the fast path
+   saves and restores only the registers it uses */
+static __attribute__((noinline)) int step_general(gd_sim *s, long long n1, double tn,
+                                                  double target, int trial, int trial_rc,
+                                                  gd_error *err) {
   sim_dyn *st = &s->st;
-  const double dt = s->dt;
-  const long long n1 = st->n + 1;
-  const double tn = (double)st->n * dt;
-  const double target = (double)n1 * dt;
-  /* the common case first; its trial, if not committed there, is the loop's first */
-  int trial = 0, trial_rc = GD_OK;
-  if (s->sch_n == 0 && st->t == tn) {
-    if (step_fast(s, n1, target, &trial_rc, err)) return trial_rc;
-    trial = 1;
-  }
   const long long KU = s->KU; /* nominal step in units of dt / 2^maxh */
   const double hmin = s->hmin;
   long long kend = KU;
@@ -1745,6 +1740,22 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
 }
 
 /* ---------------------------------------------------------------- queries and state */
+
+int gd_sim_step(gd_sim *s, gd_error *err) {
+  if (!s) GD_FAIL(err, GD_EINVAL, "gd_sim_step: sim is NULL");
+  sim_dyn *st = &s->st;
+  const double dt = s->dt;
+  const long long n1 = st->n + 1;
+  const double tn = (double)st->n * dt;
+  const double target = (double)n1 * dt;
+  /* the common case first; its trial, if not committed there, is the loop's first */
+  if (s->sch_n == 0 && st->t == tn) {
+    int trial_rc = GD_OK;
+    if (step_fast(s, n1, target, &trial_rc, err)) return trial_rc;
+    return step_general(s, n1, tn, target, 1, trial_rc, err);
+  }
+  return step_general(s, n1, tn, target, 0, GD_OK, err);
+}
 
 int gd_sim_interpolate(const gd_sim *s, double t, gd_state *out) {
   if (!s || !out) return GD_EINVAL;
