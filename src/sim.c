@@ -1739,8 +1739,6 @@ static __attribute__((noinline)) int step_general(gd_sim *s, long long n1, doubl
   return GD_OK;
 }
 
-/* ---------------------------------------------------------------- queries and state */
-
 int gd_sim_step(gd_sim *s, gd_error *err) {
   if (!s) GD_FAIL(err, GD_EINVAL, "gd_sim_step: sim is NULL");
   sim_dyn *st = &s->st;
@@ -1756,6 +1754,8 @@ int gd_sim_step(gd_sim *s, gd_error *err) {
   }
   return step_general(s, n1, tn, target, 0, GD_OK, err);
 }
+
+/* ---------------------------------------------------------------- queries and state */
 
 int gd_sim_interpolate(const gd_sim *s, double t, gd_state *out) {
   if (!s || !out) return GD_EINVAL;
