@@ -84,6 +84,7 @@ struct gdi_writer {
   hid_t dset[GD_COLUMNS];
   size_t rows_file;          /* rows already in the file (HDF5) / written (CSV) */
   size_t nbuf;               /* rows buffered (HDF5) */
+  int direct;                /* whole chunks may go to the file as they are (see h5_flush_rows) */
   double *buf;               /* HDF5: column-major buffer, GD_COLUMNS x CHUNK_ROWS */
 };
 
@@ -124,20 +125,38 @@ static int h5_put_string_attr(hid_t obj, const char *name, const char *value) {
   return ok;
 }
 
-/* write the buffered rows at the end of every dataset */
+/* whether a whole chunk's bytes are the buffer's: no filters, and native doubles are the
+   file's IEEE little-endian ones */
+static int h5_direct_ok(void) {
+  htri_t same;
+  H5E_BEGIN_TRY { same = H5Tequal(H5T_NATIVE_DOUBLE, H5T_IEEE_F64LE); } H5E_END_TRY;
+  return hdf5_deflate_level == 0 && same > 0;
+}
+
+/* write the buffered rows at the end of every dataset. A whole chunk at a chunk boundary goes
+   to the file as it is (H5Dwrite_chunk); H5Dwrite would first fill the new chunk with the
+   fill value and then copy the buffer into it, a memset and a memcpy of every 64 KiB (4 % of
+   the instructions of a run writing every 5th step, callgrind). The file's bytes are the same */
 static int h5_flush_rows(gdi_writer *w, gd_error *err) {
   if (w->nbuf == 0) return GD_OK;
   int ok = 1;
   H5E_BEGIN_TRY {
     hsize_t start = w->rows_file, count = w->nbuf, total = w->rows_file + w->nbuf;
+    const int whole = w->direct && w->nbuf == CHUNK_ROWS && w->rows_file % CHUNK_ROWS == 0;
     hid_t mem = H5Screate_simple(1, &count, NULL);
     ok = mem >= 0;
     for (int c = 0; ok && c < GD_COLUMNS; c++) {
+      const double *col = w->buf + (size_t)c * CHUNK_ROWS;
+      if (whole) {
+        ok = H5Dset_extent(w->dset[c], &total) >= 0 &&
+             H5Dwrite_chunk(w->dset[c], H5P_DEFAULT, 0, &start, CHUNK_ROWS * sizeof(double),
+                            col) >= 0;
+        continue;
+      }
       hid_t fs = -1;
       ok = H5Dset_extent(w->dset[c], &total) >= 0 && (fs = H5Dget_space(w->dset[c])) >= 0 &&
            H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &count, NULL) >= 0 &&
-           H5Dwrite(w->dset[c], H5T_NATIVE_DOUBLE, mem, fs, H5P_DEFAULT,
-                    w->buf + (size_t)c * CHUNK_ROWS) >= 0;
+           H5Dwrite(w->dset[c], H5T_NATIVE_DOUBLE, mem, fs, H5P_DEFAULT, col) >= 0;
       if (fs >= 0) H5Sclose(fs);
     }
     if (mem >= 0) H5Sclose(mem);
@@ -241,6 +260,7 @@ gdi_writer *gdi_writer_open(const char *path, int fmt, const char *case_yaml, bo
   int rc = GD_OK;
   if (fmt == GD_FORMAT_HDF5) {
     h5_setup();
+    w->direct = h5_direct_ok();
     w->buf = malloc(sizeof(double) * GD_COLUMNS * CHUNK_ROWS);
     if (!w->buf) rc = gdi_fail(err, GD_ENOMEM, "%s: out of memory", path);
     else if (resume) rc = h5_reopen(w, rows, err);
@@ -267,7 +287,9 @@ gdi_writer *gdi_writer_open(const char *path, int fmt, const char *case_yaml, bo
 int gdi_writer_row(gdi_writer *w, const double *row, gd_error *err) {
   if (w->fmt == GD_FORMAT_HDF5) {
     for (int c = 0; c < GD_COLUMNS; c++) w->buf[(size_t)c * CHUNK_ROWS + w->nbuf] = row[c];
-    if (++w->nbuf == CHUNK_ROWS) return h5_flush_rows(w, err);
+    /* flushed at chunk boundaries, so that after a sync's partial chunk the chunks are whole
+       again (the buffer never holds more than one chunk) */
+    if ((w->rows_file + ++w->nbuf) % CHUNK_ROWS == 0) return h5_flush_rows(w, err);
     return GD_OK;
   }
   /* %.17g round-trips every double exactly */

@@ -425,6 +425,9 @@ int main(void) {
   GD_CHECK(row[0] == 1 && row[12] == 2 && row[13] == 3 && row[31] == 4);
 
   roundtrip(GD_FORMAT_HDF5, 2 * 8192 + 123);
+  /* whole chunks written as they are (H5Dwrite_chunk) before the sync at row 20484, the rest
+     of that chunk by H5Dwrite, whole chunks again after it, a partial one at the end */
+  roundtrip(GD_FORMAT_HDF5, 5 * 8192 + 7);
   roundtrip(GD_FORMAT_CSV, 3000);
   roundtrip(GD_FORMAT_HDF5, 0);
   resume_cut(GD_FORMAT_HDF5);
