@@ -177,6 +177,14 @@ int cli_parse_args(const char *command, int argc, char **argv, unsigned shared, 
       if (i + 1 >= argc)
         return o->what ? cli_usage_error(command, "%s needs %s", s, o->what)
                        : cli_usage_error(command, "option %s needs a value", s);
+      /* the next argument is itself a long option: a careless "-o --force" would otherwise run
+         into a directory named "--force". A value that starts with "--" can still be given as
+         NAME=VALUE (or a path as ./--x) */
+      const char *nx = argv[i + 1];
+      if (nx[0] == '-' && nx[1] == '-' && nx[2] != '\0')
+        return cli_usage_error(command, "%s needs %s, got the option %s (a value that starts "
+                               "with -- is given as %s=VALUE)", s,
+                               o->what ? o->what : "a value", nx, o->name);
       v = argv[++i];
     }
     if (o->value) *o->value = v;

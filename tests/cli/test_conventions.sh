@@ -43,6 +43,16 @@ check_rc "unknown command" 2 frobnicate
 grep -q "^geardyn: unknown command 'frobnicate'" "$TMP/err" && ok || bad "unknown command message: $(cat "$TMP/err")"
 [ ! -s "$TMP/out" ] && ok || bad "unknown command wrote to stdout"
 check_rc "help of an unknown command" 2 help frobnicate
+# an option's value that is itself a long option ("-o --force"): refused, not taken as a
+# directory named "--force"; --output=--force still names one
+(cd "$TMP" && "$G" simulate --set solver.duration=0.001 -o --force >/dev/null 2>"$TMP/err")
+[ $? -eq 2 ] && ok || bad "-o --force: not refused with exit 2"
+grep -q "^geardyn: simulate: -o needs a value, got the option --force" "$TMP/err" && ok ||
+  bad "-o --force message: $(cat "$TMP/err")"
+[ ! -e "$TMP/--force" ] && ok || bad "-o --force created a directory named --force"
+check_rc "sweep --param --values" 2 sweep --param --values 1:2:3 -o "$TMP/sw"
+(cd "$TMP" && "$G" simulate --set solver.duration=0.001 --output=--dash --quiet >/dev/null 2>&1)
+[ -f "$TMP/--dash/summary.json" ] && ok || bad "--output=--dash did not write into ./--dash"
 
 # geometry --json: exactly one JSON object on stdout, with the paper's values (MODEL.md §1,
 # printed to 6 significant figures: compared to half a unit of the last digit)
