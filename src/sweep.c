@@ -137,6 +137,15 @@ int gd_sweep_point_case(const gd_sweep_def *d, size_t g, gd_case *out, gd_error 
   return GD_OK;
 }
 
+/* v in the fewest significant digits (15 to 17) that read back as v: "-0.1", not
+   "-0.10000000000000001", in messages */
+static void shortest(double v, char *buf, size_t n) {
+  for (int digits = 15; digits <= 17; digits++) {
+    snprintf(buf, n, "%.*g", digits, v);
+    if (strtod(buf, NULL) == v) return;
+  }
+}
+
 int gd_sweep_validate(const gd_sweep_def *d, gd_error *err) {
   if (!d || d->magic != SWEEP_MAGIC)
     GD_FAIL(err, GD_EINVAL, "sweep definition not initialised (gd_sweep_def_default)");
@@ -170,10 +179,21 @@ int gd_sweep_validate(const gd_sweep_def *d, gd_error *err) {
                  : (i == p->n - 1)     ? p->to
                                        : p->from + (p->to - p->from) * ((double)i / (double)(p->n - 1));
       gd_case c = d->base;
-      char a[GD_SWEEP_KEY_MAX + 40];
-      snprintf(a, sizeof a, "%s=%.17g", p->key, v);
-      int rc = gd_case_set(&c, a, err);
-      if (rc) return rc;
+      char a[GD_SWEEP_KEY_MAX + 40], vs[32];
+      shortest(v, vs, sizeof vs); /* the same double as gd_sweep_point_case's %.17g */
+      snprintf(a, sizeof a, "%s=%s", p->key, vs);
+      gd_error e = {0};
+      e.warn = err ? err->warn : NULL;
+      e.warn_ctx = err ? err->warn_ctx : NULL;
+      int rc = gd_case_set(&c, a, &e);
+      if (rc) {
+        /* named by the option that gave the value, not by gd_case_set's "--set" */
+        const char *m = strncmp(e.msg, "--set: ", 7) == 0 ? e.msg + 7 : e.msg;
+        char fs[32], ts[32];
+        shortest(p->from, fs, sizeof fs);
+        shortest(p->to, ts, sizeof ts);
+        GD_FAIL(err, rc, "--param %s --values %s:%s:%zu: %s", p->key, fs, ts, p->n, m);
+      }
     }
   }
   /* the geometry of every grid point (contact ratio, interference) before any work */

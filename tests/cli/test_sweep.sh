@@ -36,6 +36,7 @@ check "[ ! -e '$T/r1' ]" "unknown key: OUTDIR untouched"
 "$BIN" sweep $S --param pair.face_width --values -0.1:0.1:3 -o "$T/r2" 2>"$T/err"
 check "[ $? -eq 2 ]" "bad value: exit 2"
 check "grep -q pair.face_width '$T/err'" "bad value: key named"
+check "grep -q -- '--param pair.face_width --values -0.1:0.1:3: pair.face_width: must be' '$T/err'" "bad value: named by --values, not --set"
 check "[ ! -e '$T/r2' ]" "bad value: OUTDIR untouched"
 "$BIN" sweep $S --param mesh.stiffness_scale --values 0:1 -o "$T/r3" 2>/dev/null
 check "[ $? -eq 2 ]" "malformed A:B:N: exit 2"
