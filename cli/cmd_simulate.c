@@ -16,18 +16,10 @@ static void progress(void *ctx, double fraction, double t) {
   fflush(stderr);
 }
 
-/* exit status of a gd_run result: anything after the outdir checks is a run-time failure,
-   except a case the model refuses (nothing was created then) */
-static int run_exit(int code) {
-  switch (code) {
-    case GD_OK: return CLI_OK;
-    case GD_EINTERRUPT: return CLI_INTERRUPTED;
-    case GD_EGEOMETRY: case GD_ERANGE: case GD_EINVAL: case GD_EFORMAT: case GD_EEXIST:
-    case GD_EOUTDIR: case GD_ESTATE: case GD_EUNSUP:
-      return CLI_USAGE;
-    default: return CLI_FAIL;
-  }
-}
+/* exit status of a gd_run result: the shared mapping (a case the model refuses, an OUTDIR
+   that cannot be created: nothing was created then), and GD_ESTATE (--resume of an OUTDIR
+   without a checkpoint) a refusal too */
+static int run_exit(int code) { return code == GD_ESTATE ? CLI_USAGE : cli_exit_status(code); }
 
 int cmd_simulate(int argc, char **argv) {
   const char *outdir = NULL, *resume_dir = NULL, *ck_text = NULL;

@@ -188,8 +188,7 @@ static void fmt_num(char *buf, size_t n, double v) {
   }
 }
 
-/* the shortest decimal text (15..17 digits) that reads back to exactly v */
-static void fmt_exact(char *buf, size_t n, double v) {
+void gdi_fmt_exact(char *buf, size_t n, double v) {
   for (int prec = 15; prec <= 17; prec++) {
     snprintf(buf, n, "%.*g", prec, v);
     if (strtod(buf, NULL) == v) return;
@@ -1126,7 +1125,7 @@ static void value_text(const gd_case *c, const keydef *k, char *buf, size_t n) {
       if (GD_IS_AUTO(v))
         snprintf(buf, n, "auto");
       else
-        fmt_exact(buf, n, v);
+        gdi_fmt_exact(buf, n, v);
       return;
     }
     case K_INT:

@@ -76,8 +76,8 @@ int gdi_fs_read_all(const char *path, char **data, size_t *len, gd_error *err);
 /* truncate path to size bytes */
 int gdi_fs_truncate(const char *path, long long size, gd_error *err);
 
-/* create a fresh empty sibling directory of outdir ("OUTDIR.tmp-XXXXXX") in tmp (n bytes);
-   GD_EOUTDIR if it cannot be */
+/* create a fresh empty sibling directory of outdir, named OUTDIR.TAG- and six random
+   characters (mkdtemp), in tmp (n bytes); GD_EOUTDIR if it cannot be */
 int gdi_fs_make_sibling(const char *outdir, const char *tag, char *tmp, size_t n,
                         gd_error *err);
 

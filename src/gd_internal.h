@@ -17,6 +17,10 @@
 /* record code and formatted message in err (nullable) and return code */
 int gdi_fail(gd_error *err, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
+/* the shortest decimal text (15..17 significant digits) that reads back to exactly v (case.c):
+   for files and messages that must give the double itself */
+void gdi_fmt_exact(char *buf, size_t n, double v);
+
 /* send a formatted warning to err->warn if set */
 void gdi_warn(gd_error *err, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 

@@ -112,10 +112,7 @@ static void add_num(cJSON *o, const char *key, double v) {
     return;
   }
   char buf[40];
-  for (int digits = 15; digits <= 17; digits++) {
-    snprintf(buf, sizeof buf, "%.*g", digits, v);
-    if (strtod(buf, NULL) == v) break;
-  }
+  gdi_fmt_exact(buf, sizeof buf, v);
   cJSON_AddRawToObject(o, key, buf);
 }
 

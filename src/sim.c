@@ -32,7 +32,7 @@ enum {
 
 /* The Newmark step in two versions chosen at load time (GCC's function multiversioning, an
    ifunc): x86-64-v4 (AVX-512: 32 vector registers, so fewer of the step's values spill to the
-   stack; the step is bound by its stores) and the baseline. Both compute the same bits: the
+   stack, and wider operations; 6.7 % faster, doc/theory.md §5.1) and the baseline. Both compute the same bits: the
    expressions are IEEE operations lane by lane with contraction off (-ffp-contract=off), and
    every sum has a fixed order. valgrind, which has no AVX-512, gets the baseline */
 #define GD_STEP_CLONES GD_HOT_CLONES
@@ -995,7 +995,8 @@ static int newmark(gd_sim *s, double t0, double t1, long long n1, const double *
   }
 
   /* further corrections (rare): apart, so that nothing of theirs stays live through the
-     fast path above (the step is bound by its stores, and spills are stores) */
+     fast path above (on the baseline path the step is bound by its stores, and spills are
+     stores) */
   return newmark_more(s, t0, t1, n1, q0, v0, a0, apv, xf, xp, T2, qx1, vp5[0], vp5[1], q, v, a,
                       me);
 }

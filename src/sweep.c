@@ -118,12 +118,15 @@ static size_t grid_index(const gd_sweep_def *d, size_t j, size_t g) {
   return g % d->param[j].n;
 }
 
-double gd_sweep_value(const gd_sweep_def *d, size_t j, size_t g) {
-  const gd_sweep_param *p = &d->param[j];
-  size_t i = grid_index(d, j, g);
+/* value i of parameter p's grid: its ends exactly, linear between */
+static double param_value(const gd_sweep_param *p, size_t i) {
   if (p->n == 1 || i == 0) return p->from;
   if (i == p->n - 1) return p->to;
   return p->from + (p->to - p->from) * ((double)i / (double)(p->n - 1));
+}
+
+double gd_sweep_value(const gd_sweep_def *d, size_t j, size_t g) {
+  return param_value(&d->param[j], grid_index(d, j, g));
 }
 
 int gd_sweep_point_case(const gd_sweep_def *d, size_t g, gd_case *out, gd_error *err) {
@@ -135,15 +138,6 @@ int gd_sweep_point_case(const gd_sweep_def *d, size_t g, gd_case *out, gd_error 
     if (rc) return rc;
   }
   return GD_OK;
-}
-
-/* v in the fewest significant digits (15 to 17) that read back as v: "-0.1", not
-   "-0.10000000000000001", in messages */
-static void shortest(double v, char *buf, size_t n) {
-  for (int digits = 15; digits <= 17; digits++) {
-    snprintf(buf, n, "%.*g", digits, v);
-    if (strtod(buf, NULL) == v) return;
-  }
 }
 
 int gd_sweep_validate(const gd_sweep_def *d, gd_error *err) {
@@ -175,12 +169,10 @@ int gd_sweep_validate(const gd_sweep_def *d, gd_error *err) {
   for (size_t j = 0; j < d->nparams; j++) {
     const gd_sweep_param *p = &d->param[j];
     for (size_t i = 0; i < p->n; i++) {
-      double v = (p->n == 1 || i == 0) ? p->from
-                 : (i == p->n - 1)     ? p->to
-                                       : p->from + (p->to - p->from) * ((double)i / (double)(p->n - 1));
+      double v = param_value(p, i);
       gd_case c = d->base;
       char a[GD_SWEEP_KEY_MAX + 40], vs[32];
-      shortest(v, vs, sizeof vs); /* the same double as gd_sweep_point_case's %.17g */
+      gdi_fmt_exact(vs, sizeof vs, v); /* the same double as gd_sweep_point_case's %.17g */
       snprintf(a, sizeof a, "%s=%s", p->key, vs);
       gd_error e = {0};
       e.warn = err ? err->warn : NULL;
@@ -190,8 +182,8 @@ int gd_sweep_validate(const gd_sweep_def *d, gd_error *err) {
         /* named by the option that gave the value, not by gd_case_set's "--set" */
         const char *m = strncmp(e.msg, "--set: ", 7) == 0 ? e.msg + 7 : e.msg;
         char fs[32], ts[32];
-        shortest(p->from, fs, sizeof fs);
-        shortest(p->to, ts, sizeof ts);
+        gdi_fmt_exact(fs, sizeof fs, p->from);
+        gdi_fmt_exact(ts, sizeof ts, p->to);
         GD_FAIL(err, rc, "--param %s --values %s:%s:%zu: %s", p->key, fs, ts, p->n, m);
       }
     }
