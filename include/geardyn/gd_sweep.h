@@ -8,7 +8,7 @@
 #include <stddef.h>
 
 #include "gd_case.h"
-#include "gd_model.h"
+#include "gd_sim.h"
 #include "gd_status.h"
 
 #ifdef __cplusplus

@@ -9,7 +9,9 @@
 #include "gd_geometry.h"
 #include "gd_mesh.h"
 #include "gd_model.h"
+#include "gd_sim.h"
 #include "gd_io.h"
+#include "gd_run.h"
 #include "gd_analysis.h"
 #include "gd_sweep.h"
 
