@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* geometry.c: involute helical pair geometry of MODEL.md §1 (ISO 21771), with its refusals */
+/* geometry.c: involute helical pair geometry (ISO 21771; doc/mesh-stiffness.md §6), with its
+   refusals (doc/case-file.md, "Geometry checks") */
 #include <math.h>
 #include <string.h>
 

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* iso6336.c: ISO 6336-1 Method B tooth stiffness c', c_gamma (MODEL.md §7 B1) */
+/* iso6336.c: ISO 6336-1 Method B tooth stiffness c', c_gamma (doc/mesh-stiffness.md §4) */
 #include <math.h>
 #include <string.h>
 

@@ -51,7 +51,7 @@ void gdi_mesh_tooth_defs(const gd_case *c, gdi_pem_tooth_def *d1, gdi_pem_tooth_
 
 int gdi_mesh_pair_unit(const gdi_pem_tooth *t1, const gdi_pem_tooth *t2, double n1n2,
                        double s, double *kunit, gdi_pem_compliance *sum) {
-  /* load angles of the two teeth at LOA coordinate s (MODEL.md §2.1) */
+  /* load angles of the two teeth at LOA coordinate s (doc/mesh-stiffness.md §1) */
   gdi_pem_compliance c1, c2;
   int rc = gdi_pem_tooth_compliance(t1, s / t1->rb - t1->alpha2, &c1);
   if (rc) return rc;
@@ -59,7 +59,7 @@ int gdi_mesh_pair_unit(const gdi_pem_tooth *t1, const gdi_pem_tooth *t2, double 
   if (rc) return rc;
   gdi_pem_compliance c = {c1.bending + c2.bending, c1.shear + c2.shear, c1.axial + c2.axial,
                           c1.fillet + c2.fillet};
-  /* Hertz and both teeth in series (MODEL.md §2.6) */
+  /* Hertz and both teeth in series (doc/mesh-stiffness.md §1, "Combination") */
   double total = 1.0 / gdi_pem_hertz(t1->E, t1->def.poisson_ratio) + c.bending + c.shear +
                  c.axial + c.fillet;
   *kunit = 1.0 / total;
@@ -144,7 +144,7 @@ static int path_build(path_fn *p, size_t m, gd_error *err) {
     double k;
     int rc = gdi_mesh_pair_unit(p->t1, p->t2, p->n1n2, x[i], &k, &c);
     if (rc) {
-      /* the position is read before x is freed (it was read after, a use after free) */
+      /* the message needs the position: read it before x is freed */
       double s = x[i];
       free(x);
       GD_FAIL(err, GD_EGEOMETRY,
@@ -164,7 +164,7 @@ static int path_build(path_fn *p, size_t m, gd_error *err) {
   return GD_OK;
 }
 
-/* geometry of the slicing (MODEL.md §3.1) */
+/* geometry of the slicing (doc/mesh-stiffness.md §2) */
 typedef struct slicing {
   int n;          /* slices */
   double dy;      /* slice width, m */
@@ -499,7 +499,8 @@ static gd_mesh *build_pe(const gd_case *c, const gd_geometry *g, const gdi_mesh_
       free(t);
       return NULL;
     }
-    /* the Sainsot fit used outside its range is a warning (SPEC.md §3) */
+    /* the Sainsot fit used outside its range is a warning, not a refusal (doc/geardyn.1,
+       DIAGNOSTICS) */
     for (int k = 0; k < 4 && c->mesh.fillet_foundation; k++)
       if (t[i].sainsot_out & (1u << k))
         gdi_warn(err,

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* pem.c: potential-energy compliances of one tooth slice (MODEL.md §2; doc/mesh-stiffness.md) */
+/* pem.c: potential-energy compliances of one tooth slice (doc/mesh-stiffness.md §1) */
 #include "pem.h"
 
 #include <math.h>
@@ -9,7 +9,7 @@
 #include <gsl/gsl_integration.h>
 
 /* Sainsot, Velex & Duverger (2004) fit X* = A/th^2 + B h^2 + C h/th + D/th + E h + F
-   (MODEL.md §2.5, rows L*, M*, P*, Q*) */
+   (rows L*, M*, P*, Q*; the table of doc/mesh-stiffness.md §1, "Fillet foundation") */
 static const double sainsot_coef[4][6] = {
     {-5.574e-5, -1.9986e-3, -2.3015e-4, 4.7702e-3, 0.0271, 6.8045},
     {60.111e-5, 28.100e-3, -83.431e-4, -9.9256e-3, 0.1624, 0.9086},
@@ -85,7 +85,7 @@ int gdi_pem_tooth_init(gdi_pem_tooth *t, const gdi_pem_tooth_def *d, gd_error *e
     GD_FAIL(err, GD_ERANGE, "quadrature_points: must be in 1..%d, got %d", GDI_PEM_MAX_QUAD,
             d->quadrature_points);
 
-  /* transverse section of the slice (MODEL.md §1, §2.1) */
+  /* transverse section of the slice (doc/mesh-stiffness.md §1, §6) */
   double mn = d->normal_module, an = d->pressure_angle, beta = fabs(d->helix_angle);
   t->mt = mn / cos(beta);
   t->alpha_t = atan(tan(an) / cos(beta));
@@ -223,7 +223,7 @@ int gdi_pem_tooth_compliance(const gdi_pem_tooth *t, double a1, gdi_pem_complian
             B * B * m[0];
     ax += t->fillet_m1;
   } else if (t->rect_length > 0) {
-    /* rectangle of half thickness h_r (MODEL.md §2.4 closed forms) */
+    /* rectangle of half thickness h_r (closed forms of doc/mesh-stiffness.md §1, `simple`) */
     double d = yc - t->rb * cos(t->alpha2), hr = t->rect_half;
     double p1 = A * (d + t->rect_length) - B, p0 = A * d - B;
     bend += (p1 * p1 * p1 - p0 * p0 * p0) / (3.0 * A * hr * hr * hr);
@@ -235,7 +235,7 @@ int gdi_pem_tooth_compliance(const gdi_pem_tooth *t, double a1, gdi_pem_complian
   out->shear = 1.2 * ca * ca * 0.5 * ax / t->G;
   out->axial = sa * sa * 0.5 * ax / t->E;
 
-  /* fillet foundation (Sainsot et al. 2004, MODEL.md §2.5) */
+  /* fillet foundation (Sainsot et al. 2004; doc/mesh-stiffness.md §1) */
   out->fillet = 0;
   if (t->def.fillet_foundation) {
     double uf = yc - xc * tan(a1) - t->rf, q = uf / t->s_f, ta = tan(a1);

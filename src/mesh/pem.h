@@ -9,7 +9,8 @@
 
 /* Inputs of one tooth, all explicit so that the module can be used (and tested) without a
    case or a geometry. Lengths in m, angles in rad. A helical gear is handled through its
-   transverse section (MODEL.md §2.1): z, m_t = m_n / cos(beta), alpha_t; heights from m_n. */
+   transverse section (doc/mesh-stiffness.md §1): z, m_t = m_n / cos(beta), alpha_t; heights
+   from m_n. */
 typedef struct gdi_pem_tooth_def {
   int teeth;               /* z */
   double normal_module;    /* m_n, m */
@@ -33,9 +34,9 @@ typedef struct gdi_pem_tooth {
   gdi_pem_tooth_def def;
   double mt, alpha_t;      /* transverse module (m) and pressure angle (rad) */
   double r, rb, rf;        /* reference, base and root radius, m */
-  double alpha2;           /* half tooth angle at the base circle, rad (MODEL.md §2.1) */
+  double alpha2;           /* half tooth angle at the base circle, rad (doc/mesh-stiffness.md §1) */
   double E, G;             /* Pa */
-  /* rack-generated fillet (MODEL.md §2.4, general tip radius, see doc/mesh-stiffness.md) */
+  /* rack-generated fillet (Ma et al. 2014, any rack tip radius: doc/mesh-stiffness.md §1) */
   double rho;              /* rack tip radius, m */
   double fa;               /* height of the rolling point above the tip-radius centre, m */
   double fb;               /* distance of the tip-radius centre from the tooth axis along the
@@ -73,7 +74,8 @@ typedef struct gdi_pem_compliance {
    GD_EGEOMETRY (rack tip radius too large, undercut with root model ma2014). Nullable: err. */
 int gdi_pem_tooth_init(gdi_pem_tooth *t, const gdi_pem_tooth_def *def, gd_error *err);
 
-/* Compliances at load angle alpha1 (MODEL.md §2.1: roll angle of the contact minus alpha2).
+/* Compliances at load angle alpha1 (the roll angle of the contact minus alpha2,
+   doc/mesh-stiffness.md §1).
    GD_EGEOMETRY if alpha1 < t->tau_min (contact below the active profile). */
 int gdi_pem_tooth_compliance(const gdi_pem_tooth *t, double alpha1, gdi_pem_compliance *out);
 
@@ -89,7 +91,7 @@ void gdi_pem_fillet_point(const gdi_pem_tooth *t, double gamma, double *x, doubl
 void gdi_pem_involute_point(const gdi_pem_tooth *t, double tau, double *x, double *y,
                             double *dy);
 
-/* Names of the Sainsot coefficients and the ranges of their fit (MODEL.md §2.5). */
+/* Names of the Sainsot coefficients and the ranges of their fit (doc/mesh-stiffness.md §1). */
 extern const char *const gdi_pem_sainsot_name[4];
 extern const double gdi_pem_sainsot_range[4][2];
 
@@ -119,7 +121,7 @@ int gdi_mesh_table_parse(const char *text, size_t len, const char *name, double 
 int gdi_mesh_pair_unit(const gdi_pem_tooth *t1, const gdi_pem_tooth *t2, double n1n2,
                        double s, double *kunit, gdi_pem_compliance *sum);
 
-/* Tooth definitions of the two gears of case c (transverse slices, MODEL.md §2.1). */
+/* Tooth definitions of the two gears of case c (transverse slices, doc/mesh-stiffness.md §1). */
 void gdi_mesh_tooth_defs(const gd_case *c, gdi_pem_tooth_def *d1, gdi_pem_tooth_def *d2);
 
 #endif
