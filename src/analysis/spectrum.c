@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* spectrum.c: amplitude and order spectra on FFTW, peak picking and harmonic labels (MODEL.md §6) */
+/* spectrum.c: amplitude and order spectra on FFTW, peak picking and harmonic labels
+   (doc/analysis.md, "Spectrum" and "Order spectrum") */
 #define _POSIX_C_SOURCE 200809L
 #include <fftw3.h>
 #include <gsl/gsl_errno.h>

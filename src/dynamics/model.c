@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* model.c: the immutable 12-DOF model: mass, supports, mesh vector and loads (MODEL.md §4) */
+/* model.c: the immutable 12-DOF model: mass, supports, mesh vector and loads (doc/theory.md
+   §1-4) */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>

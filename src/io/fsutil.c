@@ -159,7 +159,8 @@ int gdi_fs_check_new_dir(const char *outdir, gd_error *err) {
 }
 
 /* the status of a refused mkdir: GD_EOUTDIR when the path is unusable (a refusal before any
-   work), GD_EIO when the system failed (a full disk, an I/O error: SPEC.md §3's failures) */
+   work), GD_EIO when the system failed (a full disk, an I/O error: the run-time failures of
+   doc/geardyn.1, EXIT STATUS) */
 static int mkdir_status(int e) {
   return e == ENOSPC || e == EDQUOT || e == EIO || e == ENOMEM ? GD_EIO : GD_EOUTDIR;
 }

@@ -71,8 +71,8 @@ void gdi_state_row(const gd_state *s, double *row) {
 
 /* rows per HDF5 chunk (and per write): 64 KiB per column */
 enum { CHUNK_ROWS = 8192 };
-/* deflate (level 1 + shuffle) measured on the 1 s paper run: file -39 % (6.4 -> 3.9 MB) but
-   +0.11 s CPU, as much as the simulation itself: off */
+/* deflate (level 1 + shuffle) is off: it costs about as much CPU as the stepping itself for a
+   modestly smaller file (measured: doc/theory.md §5.1, "Writing the time series") */
 static const int hdf5_deflate_level = 0;
 
 struct gdi_writer {
@@ -135,8 +135,8 @@ static int h5_direct_ok(void) {
 
 /* write the buffered rows at the end of every dataset. A whole chunk at a chunk boundary goes
    to the file as it is (H5Dwrite_chunk); H5Dwrite would first fill the new chunk with the
-   fill value and then copy the buffer into it, a memset and a memcpy of every 64 KiB (4 % of
-   the instructions of a run writing every 5th step, callgrind). The file's bytes are the same */
+   fill value and then copy the buffer into it, a memset and a memcpy of every 64 KiB. The
+   file's bytes are the same */
 static int h5_flush_rows(gdi_writer *w, gd_error *err) {
   if (w->nbuf == 0) return GD_OK;
   int ok = 1;
@@ -190,7 +190,8 @@ static int h5_create(gdi_writer *w, const char *case_yaml, gd_error *err) {
     hid_t dcpl = ok ? H5Pcreate(H5P_DATASET_CREATE) : -1;
     hid_t dapl = ok ? h5_dapl() : -1;
     ok = ok && space >= 0 && dcpl >= 0 && dapl >= 0 && H5Pset_chunk(dcpl, 1, &chunk) >= 0;
-    /* no object time stamps: the same run must give the same bytes (SPEC.md §6) */
+    /* no object time stamps, so that the same run gives the same bytes (a resumed one too:
+       README, "Outputs of `simulate -o OUTDIR`") */
     ok = ok && H5Pset_obj_track_times(dcpl, 0) >= 0;
     if (ok && hdf5_deflate_level > 0)
       ok = H5Pset_shuffle(dcpl) >= 0 && H5Pset_deflate(dcpl, (unsigned)hdf5_deflate_level) >= 0;
