@@ -9,7 +9,7 @@
 
 #include <geardyn/geardyn.h>
 
-/* exit statuses of SPEC.md §3 */
+/* exit statuses (README, "Commands"; doc/geardyn.1, EXIT STATUS) */
 enum { CLI_OK = 0, CLI_FAIL = 1, CLI_USAGE = 2, CLI_INTERRUPTED = 130 };
 
 /* every subcommand: argv[0] is the subcommand name; returns an exit status */
@@ -89,7 +89,7 @@ volatile sig_atomic_t *cli_catch_stop_signals(void);
 /* exit status for a library status code: 0, 1 (run-time failure), 2 (refused), 130 */
 int cli_exit_status(int code);
 
-/* help text of a command of SPEC.md §3 (help.c), NULL if there is no such command */
+/* help text of a command of the synopsis (help.c), NULL if there is no such command */
 const char *cli_help_text(const char *command);
 
 /* the one-line summary of a command, NULL if there is no such command */

@@ -36,7 +36,7 @@ static int write_csv(const gd_mesh *m, const char *path) {
     return GD_EIO;
   }
   int np = gd_mesh_pairs(m);
-  /* the first two columns make it a valid mesh.table file (SPEC.md §8) */
+  /* the first two columns make it a valid mesh.table file (doc/mesh-stiffness.md §3) */
   fputs("theta1[rad],k[N/m]", f);
   for (int j = 0; j < np; j++) fprintf(f, ",pair%d_k[N/m]", j + 1);
   fputs(",k_bending[N/m],k_shear[N/m],k_axial[N/m],k_hertz[N/m],k_fillet[N/m],"

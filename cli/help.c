@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* help.c: the help text of every command of SPEC.md §3 ("geardyn help COMMAND") */
+/* help.c: the help text of every command of the synopsis ("geardyn help COMMAND"; README,
+   "Commands"; doc/geardyn.1) */
 #include <stdio.h>
 #include <string.h>
 
@@ -22,7 +23,7 @@ static const help_entry entries[] = {
     {"geometry", "derived involute geometry of the pair (radii, pitches, contact ratios)",
      "usage: geardyn geometry [CASE] [--set KEY=VALUE]... [--json]\n"
      "\n"
-     "Compute the derived geometry of the helical pair (MODEL.md section 1): transverse\n"
+     "Compute the derived geometry of the helical pair (ISO 21771): transverse\n"
      "module and pressure angle, base helix angle, working pressure angle and centre\n"
      "distance, all radii, pitches, the path of contact (N1N2, s_A, s_E, g_alpha,\n"
      "g_beta), contact ratios, virtual tooth numbers, form radii, tip thicknesses, the\n"

@@ -1,11 +1,11 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* main.c: the geardyn program: dispatch to the subcommands of SPEC.md §3 */
+/* main.c: the geardyn program: dispatch to the subcommands (README, "Commands") */
 #include <stdio.h>
 #include <string.h>
 
 #include "cli.h"
 
-/* the subcommands built into this program (help.c documents every command of SPEC.md §3) */
+/* the subcommands built into this program (help.c documents every command of the synopsis) */
 static const struct {
   const char *name;
   cli_command_fn fn;
