@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
-# test_conventions.sh: the program's conventions of SPEC.md §3: --version, --help, help COMMAND,
-# usage errors (exit 2), and geometry --json (one JSON object on stdout with the paper's values)
+# test_conventions.sh: the program's conventions (README, "Commands"): --version, --help,
+# help COMMAND, usage errors (exit 2), and geometry --json (one JSON object on stdout with the
+# paper's values)
 # usage: bash test_conventions.sh GEARDYN_BINARY SOURCE_DIR
 set -u
 G=${1:?usage: test_conventions.sh GEARDYN_BINARY SOURCE_DIR}
@@ -23,7 +24,7 @@ check_rc() {
 check_rc "--version" 0 --version
 grep -qxE 'geardyn [0-9]+\.[0-9]+\.[0-9]+' "$TMP/out" && ok || bad "--version printed '$(cat "$TMP/out")'"
 
-# --help: every command of SPEC.md §3 listed on stdout
+# --help: every command of the synopsis listed on stdout
 check_rc "--help" 0 --help
 for cmd in geometry stiffness modes simulate analyze report sweep; do
   grep -qE "^  $cmd " "$TMP/out" && ok || bad "--help does not list $cmd"
@@ -54,8 +55,9 @@ check_rc "sweep --param --values" 2 sweep --param --values 1:2:3 -o "$TMP/sw"
 (cd "$TMP" && "$G" simulate --set solver.duration=0.001 --output=--dash --quiet >/dev/null 2>&1)
 [ -f "$TMP/--dash/summary.json" ] && ok || bad "--output=--dash did not write into ./--dash"
 
-# geometry --json: exactly one JSON object on stdout, with the paper's values (MODEL.md §1,
-# printed to 6 significant figures: compared to half a unit of the last digit)
+# geometry --json: exactly one JSON object on stdout, with the paper's values
+# (doc/mesh-stiffness.md §6, printed to 6 significant figures: compared to half a unit of the
+# last digit)
 check_rc "geometry --json" 0 geometry --json
 python3 - "$TMP/out" <<'PY' && ok || bad "geometry --json content"
 import json, sys

@@ -31,7 +31,7 @@ done
 for key in '"model"' '"contact_line_length"' '"c_gamma_alpha_light"' '"c_prime_th"'; do
   if grep -q "$key" "$TMP/a.json"; then ok; else bad "JSON lacks $key"; fi
 done
-# SPEC.md §8: about 4.6e9 N/m without the fillet; ISO c_gamma_alpha 17.8 N/(mm um)
+# doc/mesh-stiffness.md §5: about 4.6e9 N/m without the fillet; ISO c_gamma_alpha 17.8 N/(mm um)
 kmean=$(num k_mean "$TMP/a.json")
 if awk -v k="$kmean" 'BEGIN { exit !(k > 4.3e9 && k < 4.9e9) }'; then ok; else bad "k_mean $kmean"; fi
 cga=$(num iso6336_c_gamma_alpha "$TMP/a.json")

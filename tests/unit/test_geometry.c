@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* test_geometry.c: involute pair geometry against MODEL.md §1, ISO/TR 6336-30 and closed forms */
+/* test_geometry.c: involute pair geometry against the seed pair's table (doc/mesh-stiffness.md
+   §6), ISO/TR 6336-30 and closed forms */
 #define _POSIX_C_SOURCE 200809L
 #include <stdlib.h>
 #include <string.h>
@@ -66,7 +67,8 @@ static void test_involute(void) {
   GD_CHECK_CLOSE(tan(a) - a, 1e6, 1e-9, 0);
 }
 
-/* the seed pair, MODEL.md §1 table (6 significant figures, compared to half a last digit) */
+/* the seed pair, the table of doc/mesh-stiffness.md §6 (6 significant figures, compared to half
+   a last digit) */
 static void test_seed_pair(void) {
   gd_geometry g;
   gd_error err;
@@ -113,10 +115,10 @@ static void test_seed_pair(void) {
   GD_CHECK_CLOSE(g.gear_ratio, 21.0 / 54.0, 1e-15, 0);
   GD_CHECK_CLOSE(g.mesh_angle_period, 2 * M_PI / 54, 1e-15, 0);
 
-  /* the masses in use are the case's overrides (SPEC.md §8) */
+  /* the masses in use are the case's overrides (doc/paper-reproduction.md) */
   GD_CHECK(g1->mass == 88.0934 && g2->polar_inertia == 0.0359864);
 
-  /* form radius r_c of MODEL.md §2.4 for the full-radius rack (x = 0, rho = 0.38 ~ c* / (1 - sin a)):
+  /* form radius r_c of the full-radius rack (x = 0, rho = 0.38 ~ c* / (1 - sin a); Ma et al. 2014):
      sqrt((r_b tan a_t - ha* m_n / sin a_t)^2 + r_b^2); rho* (1 - sin 20 deg) = 0.24997 is
      0.00003 short of c* = 0.25, so the two agree to ~ 2e-5 m_n / sin a_t in the root of r_c */
   for (int i = 0; i < 2; i++) {
@@ -147,7 +149,7 @@ static void test_seed_pair(void) {
      s_E = sqrt(r_a1^2 - r_b1^2) = 44.762959 mm,  sqrt(r_a2^2 - r_b2^2) = 172.81022 mm
      s_A = 179.72237 - 172.81022 = 6.912157 mm,  g_alpha = 37.850802 mm
      p_bt = pi m_t cos a_t = 24.430238 mm,  eps_alpha = 37.850802 / 24.430238 = 1.549342
-       (MODEL.md §7 B1: "eps_alpha from nominal tip diameters is 1.54934")
+       (doc/mesh-stiffness.md §4: the nominal tip diameters give 1.54934)
      eps_beta = b sin beta / (pi m_n) = 100 0.27228 / (8 pi) = 1.083369
      beta_b = asin(sin beta cos a_n) = 14.824535 deg, z_n = z / (cos^2 beta_b cos beta)
        = 18.905 / 114.543 (the TR's published values)

@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* test_iso6336.c: ISO 6336-1 Method B against ISO/TR 6336-30 example 1 (MODEL.md §7 B1) */
+/* test_iso6336.c: ISO 6336-1 Method B against ISO/TR 6336-30 example 1
+   (doc/mesh-stiffness.md §4) */
 #include <math.h>
 #include <stdio.h>
 
@@ -60,7 +61,7 @@ static void test_tr_example1(void) {
   GD_CHECK_CLOSE(iso.light_load_factor, 1.0, 0, 0);
   GD_CHECK_CLOSE(iso.mean_mesh_stiffness, iso.c_gamma_alpha * 100 * 1e6, 1e-15, 0);
 
-  /* the nominal tip diameters give MODEL.md's 1.54934 and a c_gamma_alpha 0.013 % high:
+  /* the nominal tip diameters give eps_alpha 1.54934 and a c_gamma_alpha 0.013 % high:
      the comparison above does depend on the tip diameters */
   c.gear1.tip_diameter = c.gear2.tip_diameter = GD_AUTO;
   GD_CHECK_STATUS(gd_geometry_compute(&c, &g, NULL), GD_OK);

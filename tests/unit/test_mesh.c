@@ -76,9 +76,10 @@ static void test_seed_and_iso(void) {
   printf("ISO c_gamma_alpha b = %.4e N/m; PEM/ISO: %.3f with fillet, %.3f without\n",
          iso.mean_mesh_stiffness, mean[1] / iso.mean_mesh_stiffness,
          mean[0] / iso.mean_mesh_stiffness);
-  /* MODEL.md §2.5: the fillet term brings the PEM to ISO's c_gamma; +-15 % asked */
+  /* the fillet term brings the PEM to ISO's c_gamma (doc/mesh-stiffness.md §5); +-15 % asked */
   GD_CHECK_CLOSE(mean[1], iso.mean_mesh_stiffness, 0.15, 0);
-  /* SPEC.md §8: about 4.6e9 without the fillet and about 2e9 with it */
+  /* the estimate the paper's case was set up with (doc/mesh-stiffness.md §5): about 4.6e9
+     without the fillet and about 2e9 with it */
   GD_CHECK_CLOSE(mean[0], 4.6e9, 0.05, 0);
   GD_CHECK_CLOSE(mean[1], 2.0e9, 0.05, 0);
 }
@@ -147,7 +148,8 @@ static void test_slice_convergence(void) {
   gsl_fit_linear(lx, 1, ly, 1, 6, &c0, &c1, &cov00, &cov01, &cov11, &sumsq);
   printf("observed order in the slice count: %.2f\n", -c1);
   GD_CHECK(-c1 > 0.7 && -c1 < 1.4);
-  /* MODEL.md §3.3: 100 slices give k_m to a few 0.1 % (0.3 % quoted for the peak) */
+  /* 100 slices give k_m to within 1 % at the worst position (doc/mesh-stiffness.md §2,
+     "Convergence") */
   GD_CHECK(exp(ly[2]) < 1e-2);
 }
 
@@ -241,7 +243,7 @@ static void test_spur(void) {
   gd_mesh_free(mt);
 }
 
-/* contact-line length against MODEL.md §3.2 */
+/* contact-line length of one line, as in doc/mesh-stiffness.md §2 */
 static double line_length(double s, double ga, double gb, double b, double bb) {
   /* leading end at s from A; plateau min(g_alpha, g_beta) / sin(beta_b) */
   if (s <= 0 || s >= ga + gb) return 0;

@@ -61,7 +61,7 @@ static void test_matrices(void) {
   GD_CHECK_CLOSE(a.mesh_vector[GD_DOF_THX1] * w1 + a.mesh_vector[GD_DOF_THX2] * w2, 0.0, 0.0,
                  1e-13 * rb1 * w1);
   GD_CHECK_CLOSE(g->gear[1].initial_speed, w2, 1e-12, 0.0);
-  /* loads: T2(0) = 19.444 N m (MODEL.md §1), static force at the mean 52.5 N m */
+  /* loads: T2(0) = 19.444 N m (doc/mesh-stiffness.md §6), static force at the mean 52.5 N m */
   GD_CHECK_CLOSE(a.load_torque0, 50.0 * 21.0 / 54.0, 1e-14, 0.0);
   GD_CHECK_CLOSE(a.load_torque0, 19.444, 3e-5, 0.0);
   GD_CHECK_CLOSE(a.static_mesh_force, 52.5 / (rb1 * cos(bb)), 1e-14, 0.0);
@@ -73,7 +73,7 @@ static void test_matrices(void) {
   double cbp = cos(be);
   GD_CHECK_CLOSE(p.mesh_damping * cbp * cbp, 2.0 * 0.05 * sqrt(3e9 * cbp * cbp * m_e), 1e-12, 0.0);
   GD_CHECK_CLOSE(a.mesh_damping, 0.0, 0.0, 0.0);
-  /* masses of SPEC.md §8 */
+  /* masses of doc/paper-reproduction.md */
   GD_CHECK_CLOSE(a.mass[GD_DOF_Y1], 88.0934, 1e-12, 0.0);
   GD_CHECK_CLOSE(a.mass[GD_DOF_THX2], 0.0359864, 1e-12, 0.0);
   GD_CHECK_CLOSE(a.stiffness[GD_DOF_THX1], 0.0, 0.0, 0.0);
@@ -112,7 +112,8 @@ static void test_static_and_rigid_rolling(void) {
   }
   printf("static offsets at T1 = 50 N m: y1 = %.4g um, z1 = %.4g um, x1 = %.4g um\n",
          st->q[0] * 1e6, st->q[1] * 1e6, st->q[2] * 1e6);
-  /* paper-range check at the mean 52.5 N m (SPEC.md §8: y1 ~ -0.98, z1 ~ -11.34 um) */
+  /* paper-range check at the mean 52.5 N m (doc/paper-reproduction.md: y1 ~ -0.98,
+     z1 ~ -11.34 um) */
   double F5 = 52.5 / rb1;
   GD_CHECK_CLOSE(-F5 * sin(psi) / Ks * 1e6, -0.98, 0.01, 0.0);
   GD_CHECK_CLOSE(-(m1 * grav + F5 * cos(psi)) / Ks * 1e6, -11.34, 0.002, 0.0);

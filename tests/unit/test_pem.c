@@ -11,7 +11,7 @@
 #include "gd_test.h"
 #include "pem.h"
 
-/* the seed pair's teeth (MODEL.md §0, SPEC.md §8) */
+/* the seed pair's teeth (the values the paper leaves out: doc/paper-reproduction.md) */
 static gdi_pem_tooth_def seed_tooth(int gear, gd_root_model root, bool fillet, int nq) {
   gdi_pem_tooth_def d = {.teeth = gear == 1 ? 54 : 21,
                          .normal_module = 7e-3,
@@ -29,7 +29,8 @@ static gdi_pem_tooth_def seed_tooth(int gear, gd_root_model root, bool fillet, i
   return d;
 }
 
-/* ---- independent integrands: MODEL.md §2.2 in the angle alpha, per unit width ---- */
+/* ---- independent integrands: Yang & Lin / Tian in the angle alpha, per unit width
+   (doc/mesh-stiffness.md §1) ---- */
 typedef struct integ {
   const gdi_pem_tooth *t;
   double a1, a2, E, nu;
@@ -138,7 +139,7 @@ static void test_against_qags(void) {
           double e = fabs(got[w] - ref[w]) / scale;
           if (e > worst) worst = e;
         }
-        /* the foundation term against MODEL.md §2.5 written out here */
+        /* the foundation term against Sainsot et al.'s formula written out here */
         double yc = t.rb * (cos(a1) + (a1 + t.alpha2) * sin(a1));
         double xc = t.rb * ((a1 + t.alpha2) * cos(a1) - sin(a1));
         double uf = yc - xc * tan(a1) - t.rf, q = uf / (2.0 * t.rf * t.theta_f);
@@ -231,7 +232,8 @@ static void test_fillet_geometry(void) {
     GD_CHECK_CLOSE(flank, t.rho, 1e-12, 1e-15);
     GD_CHECK_CLOSE(cyr - t.rho, t.r + d.profile_shift * d.normal_module - h, 1e-13, 0);
   }
-  /* theta_f of a spur tooth, x = 0, against MODEL.md §2.5 with ha* = hf* of the rack */
+  /* theta_f of a spur tooth, x = 0, against the closed form of doc/mesh-stiffness.md §1 with
+     ha* = hf* of the rack */
   gdi_pem_tooth_def d = seed_tooth(2, GD_ROOT_MA2014, false, 8);
   d.helix_angle = 0;
   gdi_pem_tooth t;
@@ -249,7 +251,8 @@ static void test_closed_forms(void) {
   gdi_pem_tooth_def d2 = seed_tooth(2, GD_ROOT_SIMPLE, true, 32);
   GD_CHECK_STATUS(gdi_pem_tooth_init(&t1, &d1, NULL), GD_OK);
   GD_CHECK_STATUS(gdi_pem_tooth_init(&t2, &d2, NULL), GD_OK);
-  /* MODEL.md §1: gear 1 has r_f > r_b (cut-off branch), gear 2 r_f < r_b (rectangle) */
+  /* doc/mesh-stiffness.md §6: gear 1 has r_f > r_b (cut-off branch), gear 2 r_f < r_b
+     (rectangle) */
   GD_CHECK_CLOSE(t1.rb, 0.1830997, 0, 1e-7);
   GD_CHECK_CLOSE(t1.rf, 0.1869172, 0, 1e-7);
   GD_CHECK_CLOSE(t2.rb, 0.0712055, 0, 1e-7);
@@ -260,13 +263,13 @@ static void test_closed_forms(void) {
   double x, y, dy;
   gdi_pem_involute_point(&t1, -t1.alpha3, &x, &y, &dy);
   GD_CHECK_CLOSE(hypot(x, y), t1.rf, 1e-13, 0);
-  /* Sainsot coefficients of the seed with r_int as in SPEC.md §8: inside the fit's ranges
-     (MODEL.md §2.5 quotes 6.92, 1.12, 3.63, 0.486 and 6.89, 1.30, 3.17, 0.426, rounded) */
+  /* Sainsot coefficients of the seed with its bore radii (75 and 27 mm): inside the fit's
+     ranges, and near a hand evaluation with r_int = 0.4 r_f, rounded (doc/mesh-stiffness.md §1) */
   const double want[2][4] = {{6.92, 1.12, 3.63, 0.486}, {6.89, 1.30, 3.17, 0.426}};
   for (int k = 0; k < 4; k++) {
     printf("Sainsot %s: gear 1 %.4f, gear 2 %.4f\n", gdi_pem_sainsot_name[k], t1.sainsot[k],
            t2.sainsot[k]);
-    /* MODEL.md's figures were computed for its own reading; agree to a few percent */
+    /* the hand figures are rounded and for r_int = 0.4 r_f exactly: agree to a few percent */
     GD_CHECK_CLOSE(t1.sainsot[k], want[0][k], 0.05, 0);
     GD_CHECK_CLOSE(t2.sainsot[k], want[1][k], 0.05, 0);
   }
