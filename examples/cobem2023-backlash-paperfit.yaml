@@ -1,12 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # cobem2023-backlash-paperfit.yaml: the seed paper's backlash case with the mesh stiffness scaled
-# so that single-sided impacts appear, as the paper reports (SPEC.md §8). NOT the paper's model:
-# a labelled fit. With geardyn's potential-energy stiffness (mean 4.69e9 N/m, no fillet term) the
-# 2 um backlash case never loses contact: the static mesh deflection (about 0.06 um) is tiny but
-# the response is far from resonance. The paper's impacts need the mesh mode just above the mesh
-# frequency, i.e. a mean mesh stiffness of about 3.3e8 N/m: mesh.stiffness_scale = 0.0704.
+# so that single-sided impacts appear, as the paper reports (doc/paper-reproduction.md,
+# "Paper-fit"). NOT the paper's model: a labelled fit. With geardyn's potential-energy
+# stiffness (mean 4.69e9 N/m, no fillet term) the 2 um backlash case never loses contact: the
+# static mesh deflection (about 0.06 um) is tiny but the response is far from resonance. The
+# paper's impacts need the mesh mode just above the mesh frequency, i.e. a mean mesh stiffness
+# of about 3.3e8 N/m: mesh.stiffness_scale = 0.0704.
 # Otherwise it is examples/cobem2023-backlash.yaml: pair.backlash = 2 um, solver.duration = 19.8 s.
-# Values the paper gives are marked "paper"; values it leaves out are those of SPEC.md §8.
+# Values the paper gives are marked "paper"; values it leaves out are chosen as
+# doc/paper-reproduction.md explains.
 # SI units everywhere, except keys whose names say _deg or _hz. Every key: doc/case-file.md.
 
 pair:
@@ -85,7 +87,7 @@ mesh:
   ste_amplitude: 1.0e-10            # paper: e_r = 1e-4 um
   ste_order: 1                      # e = e_m + e_r sin(theta_x1), as the paper's e(t)
   position_angle_deg: 20            # Psi: reproduces the paper's static offsets
-  projection: base_helix            # consistent mesh vector with beta_b (MODEL.md §4)
+  projection: base_helix            # consistent mesh vector with beta_b (doc/theory.md §3)
 
 drive:
   mean_torque: 50                   # paper: T_m = 50 N m

@@ -3,7 +3,7 @@
 # helical gear pair with backlash under variable load torque conditions"), 19.8 s.
 # It is the built-in default (examples/cobem2023.yaml) with two changes: pair.backlash = 2 um
 # and solver.duration = 19.8 s. Values the paper gives are marked "paper"; values it leaves
-# out are those of SPEC.md §8, each with its reason.
+# out are chosen as doc/paper-reproduction.md explains, each with its reason here.
 # SI units everywhere, except keys whose names say _deg or _hz. Every key: doc/case-file.md.
 
 pair:
@@ -82,7 +82,7 @@ mesh:
   ste_amplitude: 1.0e-10            # paper: e_r = 1e-4 um
   ste_order: 1                      # e = e_m + e_r sin(theta_x1), as the paper's e(t)
   position_angle_deg: 20            # Psi: reproduces the paper's static offsets
-  projection: base_helix            # consistent mesh vector with beta_b (MODEL.md §4)
+  projection: base_helix            # consistent mesh vector with beta_b (doc/theory.md §3)
 
 drive:
   mean_torque: 50                   # paper: T_m = 50 N m

@@ -2,7 +2,8 @@
 # cobem2023.yaml: the seed paper's no-backlash case (COBEM 2023, "Dynamical analysis of a
 # helical gear pair with backlash under variable load torque conditions"), 100 s.
 # It loads to exactly geardyn's built-in default. Values the paper gives are marked
-# "paper"; values it leaves out are those of SPEC.md §8, each with its reason.
+# "paper"; values it leaves out are chosen as doc/paper-reproduction.md explains, each
+# with its reason here.
 # SI units everywhere, except keys whose names say _deg or _hz. Every key: doc/case-file.md.
 
 pair:
@@ -81,7 +82,7 @@ mesh:
   ste_amplitude: 1.0e-10            # paper: e_r = 1e-4 um
   ste_order: 1                      # e = e_m + e_r sin(theta_x1), as the paper's e(t)
   position_angle_deg: 20            # Psi: reproduces the paper's static offsets
-  projection: base_helix            # consistent mesh vector with beta_b (MODEL.md §4)
+  projection: base_helix            # consistent mesh vector with beta_b (doc/theory.md §3)
 
 drive:
   mean_torque: 50                   # paper: T_m = 50 N m

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
 # main-job.sh: the README's first command: set up, build, reproduce the seed paper's cases and
-# write the report results/index.html (SPEC.md §2)
+# write the report results/index.html (README, first code block; doc/paper-reproduction.md)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -10,7 +10,7 @@ bash scripts/bootstrap.sh
 cmake --workflow --preset release
 gd="$PWD/build/release/geardyn"
 
-# the paper's two cases and the paper-fit case of SPEC.md §8
+# the paper's two cases and the paper-fit case (doc/paper-reproduction.md)
 cases=(cobem2023 cobem2023-backlash cobem2023-backlash-paperfit)
 mkdir -p results
 for name in "${cases[@]}"; do

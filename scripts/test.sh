@@ -5,8 +5,8 @@
 #   2. the ASan+UBSan build (preset asan), every test;
 #   3. valgrind memcheck on the fast unit tests and a short simulate (scripts/valgrind.sh);
 #   4. the libFuzzer targets (preset fuzz), a bounded run each.
-# Each CTest stage ends with CTest's summary line, the last one too (SPEC.md §2); any failure
-# stops the script non-zero.
+# Each CTest stage ends with CTest's summary line, the last one too (as the README says); any
+# failure stops the script non-zero.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/bootstrap.sh
