@@ -9,11 +9,12 @@
 
 #include "cli.h"
 
-/* progress line on a terminal: fraction done and simulated time */
-static void progress(void *ctx, double fraction, double t) {
+/* progress line on a terminal: fraction done and simulated time; the run goes on (0) */
+static int progress(void *ctx, double fraction, double t) {
   (void)ctx;
   fprintf(stderr, "\rsimulate: %5.1f %%  t = %.4g s ", 100 * fraction, t);
   fflush(stderr);
+  return 0;
 }
 
 /* exit status of a gd_run result: the shared mapping (a case the model refuses, an OUTDIR
@@ -100,7 +101,7 @@ int cmd_simulate(int argc, char **argv) {
   if (tty) fputs("\r\033[K", stderr);
   status = run_exit(code);
   bool outputs = code == GD_OK || code == GD_EINTERRUPT || code == GD_EDIVERGE ||
-                 code == GD_ENOCONV;
+                 code == GD_ENOCONV || code == GD_ECALLBACK;
   if (code != GD_OK) cli_error("%s", err.msg[0] ? err.msg : gd_strerror(code));
   if (!outputs) goto out;
 
@@ -119,8 +120,9 @@ int cmd_simulate(int argc, char **argv) {
     while ((n = fread(buf, 1, sizeof buf, f)) > 0) fwrite(buf, 1, n, stdout);
     fclose(f);
   } else if (!quiet) {
-    const char *what = code == GD_OK ? "complete" : code == GD_EINTERRUPT ? "interrupted"
-                                                                          : "diverged";
+    const char *what = code == GD_OK                                  ? "complete"
+                       : code == GD_EINTERRUPT || code == GD_ECALLBACK ? "interrupted"
+                                                                       : "diverged";
     printf("status        %s\n", what);
     printf("simulated     %.6g s\n", res.t_end);
     printf("steps         %llu (%llu halved or located)\n", res.stats.steps,

@@ -15,12 +15,13 @@
 
 #include "cli.h"
 
-/* progress on stderr, only when it is a terminal */
-static void progress(void *ctx, size_t done, size_t total) {
+/* progress on stderr, only when it is a terminal; the sweep goes on (0) */
+static int progress(void *ctx, size_t done, size_t total) {
   (void)ctx;
   fprintf(stderr, "\rgeardyn: sweep: %zu/%zu points", done, total);
   if (done == total) fputc('\n', stderr);
   fflush(stderr);
+  return 0;
 }
 
 /* launched by mpirun (Open MPI, MPICH/hydra or a PMIx launcher)? */

@@ -24,6 +24,19 @@ void gdi_fmt_exact(char *buf, size_t n, double v);
 /* send a formatted warning to err->warn if set */
 void gdi_warn(gd_error *err, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* a fresh error record (no code, no message) with parent's warning sink (none if parent is
+   NULL): for a call whose failure the caller handles itself, so that its warnings still reach
+   the caller's sink */
+gd_error gdi_error_child(const gd_error *parent);
+
+/* the start of the steady-state window of case c, s: output.steady_state_from, or half the
+   duration when it is auto. The one rule of simulate's summary and Poincaré section, the
+   sweeps, analyze and the Lyapunov window */
+static inline double gdi_steady_from(const gd_case *c) {
+  return GD_IS_AUTO(c->output.steady_state_from) ? 0.5 * c->solver.duration
+                                                 : c->output.steady_state_from;
+}
+
 /* make GSL return error codes instead of aborting. GSL's handler is process-wide: the library
    switches it off and never restores it, because a save/restore pair races between threads
    (each thread may run its own simulation, table build or analysis) */

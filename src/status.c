@@ -55,4 +55,13 @@ void gdi_warn(gd_error *err, const char *fmt, ...) {
   err->warn(err->warn_ctx, text);
 }
 
+gd_error gdi_error_child(const gd_error *parent) {
+  gd_error e = {0};
+  if (parent) {
+    e.warn = parent->warn;
+    e.warn_ctx = parent->warn_ctx;
+  }
+  return e;
+}
+
 void gdi_gsl_errors_off(void) { gsl_set_error_handler_off(); }

@@ -24,14 +24,21 @@ typedef struct gd_run_opts {
   double checkpoint_every;     ///< s of simulated time between checkpoints, 0 = none
   bool resume;                 ///< continue from outdir's checkpoint (case from outdir/case.yaml)
   const volatile sig_atomic_t *stop;  ///< nullable: the run stops (status interrupted) when *stop
-  /// nullable: called about every 0.5 s of wall time with the fraction done
-  void (*progress)(void *ctx, double fraction, double t);
+  /// nullable: called with the fraction done and the simulated time t (s), first after 1024
+  /// steps, then about every 0.5 s of wall time, from the thread that called gd_run. Its
+  /// return value is a status, as SUNDIALS' CVRhsFn: 0 goes on; > 0 stops the run cleanly
+  /// after the current step, as *stop does (gd_run returns GD_EINTERRUPT, summary.json says
+  /// "interrupted", a checkpoint is written when checkpoint_every > 0); < 0 stops it the same
+  /// way but gd_run returns GD_ECALLBACK, its message giving the value. Outputs are complete
+  /// and valid in both cases.
+  int (*progress)(void *ctx, double fraction, double t);
   void *progress_ctx;
 } gd_run_opts;
 
 /// Result of a run (also in summary.json).
 typedef struct gd_run_result {
-  int status;             ///< GD_OK (complete), GD_EDIVERGE, GD_EINTERRUPT, or an I/O error
+  int status;             ///< GD_OK (complete), GD_EDIVERGE, GD_ENOCONV, GD_EINTERRUPT,
+                          ///< GD_ECALLBACK (the progress callback failed), or an I/O error
   double t_end;           ///< s, where the run stopped
   double wall_s;          ///< s of wall time
   gd_sim_stats stats;
@@ -43,7 +50,9 @@ typedef struct gd_run_result {
 GD_API int gd_run_check_outdir(const gd_run_opts *opts, gd_error *err);
 
 /// Run case c into opts->outdir: time series, Poincaré samples, summary. Outputs are complete
-/// and valid whatever the status (complete, diverged, interrupted). GD_EOUTDIR when OUTDIR (or
+/// and valid whatever the status (complete, diverged, interrupted: by *stop or the progress
+/// callback, GD_ECALLBACK when that callback failed). err's warning sink receives the
+/// warnings of the model and the run. GD_EOUTDIR when OUTDIR (or
 /// its parents, or the sibling that --force fills) cannot be created (GD_EIO if the system
 /// failed there: a full disk): nothing was written then.
 /// Nullable: err, result.

@@ -117,7 +117,8 @@ GD_API void gd_sweep_result_free(gd_sweep_result *r);
 /// Poincaré section and the summary, and compute the exponent and regime. Writes only *out
 /// (which it owns until gd_sweep_result_free). A diverged run is a result (status
 /// GD_EDIVERGE), not an error. Returns GD_OK, GD_EINTERRUPT (when *stop became set; out is
-/// then empty) or the error of building the model. Nullable: start_q, start_v, stop, err.
+/// then empty) or the error of building the model. err's warning sink receives the point's
+/// warnings (model, Lyapunov re-run, regime test). Nullable: start_q, start_v, stop, err.
 GD_API int gd_sweep_point(const gd_sweep_def *d, size_t row, const double *start_q,
                           const double *start_v, const volatile sig_atomic_t *stop,
                           gd_sweep_result *out, gd_error *err);
@@ -130,8 +131,14 @@ typedef struct gd_sweep_opts {
   bool resume;          ///< continue outdir's journal (the definition must be outdir's)
   int nthreads;         ///< OpenMP threads, 0 = all cores
   const volatile sig_atomic_t *stop;  ///< nullable: stop taking points when *stop is set
-  /// nullable: called after each completed row (serialised), with rows done and total
-  void (*progress)(void *ctx, size_t done, size_t total);
+  /// nullable: called after each completed row (serialised, from any of the threads), with
+  /// rows done and total. Its return value is a status, as SUNDIALS' CVRhsFn: 0 goes on;
+  /// > 0 stops the sweep cleanly, as *stop does (no more rows are taken, the running ones are
+  /// dropped, the journal stays valid for --resume, gd_sweep_run returns GD_EINTERRUPT);
+  /// < 0 stops it the same way but gd_sweep_run returns GD_ECALLBACK, its message giving the
+  /// value. After the last row a stop changes nothing (the tables are written); a failure is
+  /// still returned. Under MPI it is called on rank 0 and stops rank 0's share.
+  int (*progress)(void *ctx, size_t done, size_t total);
   void *progress_ctx;
 } gd_sweep_opts;
 
@@ -155,8 +162,11 @@ GD_API int gd_sweep_check_outdir(const gd_sweep_opts *o, gd_error *err);
 /// Run the sweep into opts->outdir with OpenMP: writes sweep.yaml (new sweeps), appends each
 /// completed row to points.journal (fsync'd), and when every row is done writes sweep.h5,
 /// sweep.csv and poincare.csv atomically. With opts->resume the rows in the journal are kept.
-/// Returns GD_OK, GD_EINTERRUPT (journal intact, tables not written), GD_EIO, GD_EOUTDIR (OUTDIR
-/// could not be created; nothing written), or a build error.
+/// Returns GD_OK, GD_EINTERRUPT (journal intact, tables not written), GD_ECALLBACK (the
+/// progress callback failed; journal intact), GD_EIO, GD_EOUTDIR (OUTDIR could not be
+/// created; nothing written), or a build error. err's warning sink receives the warnings of
+/// the definition and of every point (its model, Lyapunov re-run and regime test), each
+/// distinct text once, one call at a time whatever the thread count.
 /// Nullable: sum, err.
 GD_API int gd_sweep_run(const gd_sweep_def *d, const gd_sweep_opts *o, gd_sweep_summary *sum,
                         gd_error *err);

@@ -166,8 +166,7 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   const double *t = ts.col[ic_t];
   size_t n = ts.n;
   double period = 2.0 * M_PI / c.drive.frequency;
-  double from = GD_IS_AUTO(c.output.steady_state_from) ? 0.5 * c.solver.duration
-                                                       : c.output.steady_state_from;
+  double from = gdi_steady_from(&c);
   if (n < 8) {
     rc = gdi_fail(err, GD_EFORMAT, "%s: holds %zu rows, too few to analyse (at least 8)",
                   ts_path, n);
@@ -224,7 +223,8 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   gd_spectrum_lines(&sp, &out->spectral_lines, &out->broadband_floor);
 
   /* order spectrum in the gear-1 angle (needs a forward-turning gear and one revolution) */
-  int orc = gd_order_spectrum(th, y, m, 0, &so, NULL);
+  gd_error oe = gdi_error_child(err); /* its failure is the warning below */
+  int orc = gd_order_spectrum(th, y, m, 0, &so, &oe);
   if (orc == GD_OK) {
     out->order_resolution = so.df;
     out->n_order_peaks = gd_spectrum_peaks(&so, 1e-3, out->order_peaks, GD_ANALYSIS_MAX_PEAKS);
@@ -254,9 +254,7 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
 
   /* largest Lyapunov exponent from a re-run of the case */
   if (o.lyapunov) {
-    gd_error e2 = {0};
-    e2.warn = err ? err->warn : NULL;
-    e2.warn_ctx = err ? err->warn_ctx : NULL;
+    gd_error e2 = gdi_error_child(err);
     int lrc = gd_lyapunov_gear_running(&c, 0, o.lyapunov_max_s, &out->lyapunov_running,
                                        &out->lyapunov, &e2);
     out->lyapunov_done = lrc == GD_OK;

@@ -330,8 +330,7 @@ int gd_lyapunov_gear_from(const gd_case *c, double t_start, const double *start_
      two-trajectory estimate needs no saltation (MODEL.md §6) */
   gd_case cl = *c;
   cl.solver.transitions = GD_TRANSITIONS_LOCATE;
-  double from = GD_IS_AUTO(cl.output.steady_state_from) ? 0.5 * cl.solver.duration
-                                                        : cl.output.steady_state_from;
+  double from = gdi_steady_from(&cl);
   double period = 2.0 * M_PI / cl.drive.frequency;
   double dt = cl.solver.dt;
   if (!(max_s > 0)) max_s = 2.0;

@@ -13,7 +13,7 @@
 #include <time.h>
 
 #include "fsutil.h"
-#include "run_stats.h"
+#include "loop.h"
 
 /* ---- checkpoint file ---- */
 
@@ -238,6 +238,13 @@ typedef struct run_ctx {
   char ckpt_path[GD_PATH_MAX + 64], summary_path[GD_PATH_MAX + 64];
   char *yaml;
   bool keep_partial;                /* resuming: the partial outputs stay for another try */
+  gdi_loop loop;                    /* the time loop, its counters and statistics */
+  ckpt k;                           /* the checkpoint record, read on resume, rewritten */
+  double ck_every;                  /* s between checkpoints, 0 = none */
+  double wall0, wall_before;        /* wall clock at the start; s of earlier sessions */
+  /* steps to the next time-series row and checkpoint (n is a multiple of them there):
+     counted down, not n % every, a 64-bit division in every step */
+  unsigned long long every, to_row, ck_steps, to_ck;
 } run_ctx;
 
 static void ctx_free(run_ctx *x, bool failed) {
@@ -286,271 +293,240 @@ static int reclaim_partial(const char *tmp, const char *final, gd_error *err) {
 }
 
 /* a checkpoint: both streams flushed, their lengths recorded with the sim snapshot, the
-   accumulator and the counters (n nominal steps done, kp the next Poincaré index) */
-static int checkpoint(run_ctx *x, ckpt *k, unsigned long long n, unsigned long long kp,
-                      double ck_every, double wall, const gdi_stats *acc, gd_error *err) {
+   loop's statistics and counters (n nominal steps done, k the next strobe index) */
+static int checkpoint(run_ctx *x, gd_error *err) {
   size_t r1 = 0, r2 = 0;
   long long b1 = 0, b2 = 0;
   int rc = gdi_writer_sync(x->ts, &r1, &b1, err);
   if (!rc) rc = gdi_writer_sync(x->pc, &r2, &b2, err);
   if (rc) return rc;
-  k->n = n;
-  k->k_next = kp;
+  ckpt *k = &x->k;
+  k->n = x->loop.n;
+  k->k_next = x->loop.k;
   k->ts_rows = r1;
   k->pc_rows = r2;
   k->ts_bytes = b1;
   k->pc_bytes = b2;
-  k->checkpoint_every = ck_every;
-  k->wall_before = wall;
-  memcpy(&k->acc, acc, sizeof *acc);
+  k->checkpoint_every = x->ck_every;
+  k->wall_before = x->wall_before + (now_s() - x->wall0);
+  memcpy(&k->acc, &x->loop.acc, sizeof k->acc);
   rc = gd_sim_save(x->sim, &k->snap, err);
   if (!rc) rc = ckpt_write(x->ckpt_path, k, err);
   return rc;
 }
 
+/* the loop's strobe sink: poincare.csv holds the strobe samples of the steady window */
+static int run_strobe(void *user, const gd_state *s, bool in_window, gd_error *err) {
+  run_ctx *x = user;
+  if (!in_window) return GD_OK;
+  double row[GD_COLUMNS];
+  gdi_state_row(s, row);
+  return gdi_writer_row(x->pc, row, err);
+}
+
+/* the loop's step sink: every output.every-th step end a time-series row, every ck_steps-th
+   (before the last) a checkpoint */
+static int run_step(void *user, const gd_state *s, gd_error *err) {
+  run_ctx *x = user;
+  int rc = GD_OK;
+  if (--x->to_row == 0) {
+    x->to_row = x->every;
+    double row[GD_COLUMNS];
+    gdi_state_row(s, row);
+    rc = gdi_writer_row(x->ts, row, err);
+  }
+  if (!rc && x->ck_steps && --x->to_ck == 0) {
+    x->to_ck = x->ck_steps;
+    if (x->loop.n < x->loop.nsteps) rc = checkpoint(x, err);
+  }
+  return rc;
+}
+
+/* the case (as given, or OUTDIR's when resuming), its model, sim and YAML text, and the loop
+   over them: a bad case is refused before the file system is touched */
+static int prepare(run_ctx *x, const gd_case *c, const gd_run_opts *opts, gd_error *err) {
+  if (opts->resume) {
+    int rc = gd_outdir_case(opts->outdir, &x->cs, err);
+    if (rc) return rc;
+  } else {
+    x->cs = *c;
+  }
+  const gd_case *cs = &x->cs;
+  if (!(cs->solver.dt > 0) || !(cs->solver.duration >= 0) || cs->output.every < 1)
+    GD_FAIL(err, GD_ERANGE, "solver.dt, solver.duration, output.every: must be > 0, >= 0, >= 1");
+  x->model = gd_model_create(cs, err);
+  if (!x->model) return err && err->code ? err->code : GD_EINVAL;
+  x->sim = gd_sim_create(x->model, err);
+  if (!x->sim) return err && err->code ? err->code : GD_ENOMEM;
+  int rc = case_yaml(cs, &x->yaml, &(size_t){0}, err);
+  if (rc) return rc;
+  gd_model_matrices mat;
+  gd_model_get_matrices(x->model, &mat);
+  gdi_loop_init(&x->loop, x->sim, cs, mat.half_backlash);
+  x->loop.stop = opts->stop;
+  x->loop.progress = opts->progress;
+  x->loop.progress_ctx = opts->progress_ctx;
+  x->loop.sink = (gdi_loop_sinks){x, run_strobe, run_step};
+  x->every = (unsigned long long)cs->output.every;
+  x->ck_every = opts->checkpoint_every;
+  return GD_OK;
+}
+
+/* where to write: OUTDIR itself, or (--force over results; gd_run_check_outdir has made sure
+   that it holds only what geardyn wrote) a sibling swapped in at the end */
+static int choose_workdir(run_ctx *x, const gd_run_opts *opts, gd_error *err) {
+  if (opts->resume) {
+    x->keep_partial = true;
+  } else if (gdi_fs_is_dir(opts->outdir) && holds_results(opts->outdir)) {
+    x->swap = true;
+    return gdi_fs_make_sibling(opts->outdir, "tmp", x->workdir, sizeof x->workdir, err);
+  } else if (!gdi_fs_is_dir(opts->outdir)) {
+    /* OUTDIR and its missing parents (mkdir -p), now that the case has been accepted */
+    int rc = gdi_fs_make_dirs(opts->outdir, err);
+    if (rc) return rc;
+  }
+  snprintf(x->workdir, sizeof x->workdir, "%s", opts->outdir);
+  return GD_OK;
+}
+
+/* resume: the sim snapshot, the loop's counters and statistics, and the outputs cut back to
+   the checkpoint; on failure the directory is left as it was */
+static int open_resume(run_ctx *x, gd_error *err) {
+  int rc = ckpt_read(x->ckpt_path, &x->k, err);
+  if (!rc) rc = gd_sim_restore(x->sim, &x->k.snap, err);
+  if (rc) return rc;
+  memcpy(&x->loop.acc, &x->k.acc, sizeof x->loop.acc);
+  x->loop.n = x->k.n;
+  x->loop.k = x->k.k_next;
+  x->loop.t_end = gd_sim_state(x->sim)->t;
+  x->wall_before = x->k.wall_before;
+  if (!(x->ck_every > 0)) x->ck_every = x->k.checkpoint_every;
+  remove(x->summary_path); /* it describes the stop being resumed */
+  rc = reclaim_partial(x->ts_tmp, x->ts_final, err);
+  if (!rc) rc = reclaim_partial(x->pc_tmp, x->pc_final, err);
+  if (rc) return rc;
+  x->ts = gdi_writer_open(x->ts_tmp, x->cs.output.format, x->yaml, true, x->k.ts_rows,
+                          x->k.ts_bytes, err);
+  if (!x->ts) return err && err->code ? err->code : GD_EIO;
+  x->pc = gdi_writer_open(x->pc_tmp, GD_FORMAT_CSV, NULL, true, x->k.pc_rows, x->k.pc_bytes,
+                          err);
+  if (!x->pc) return err && err->code ? err->code : GD_EIO;
+  return GD_OK;
+}
+
+/* fresh: case.yaml first, so the directory describes itself, then the streams, the initial
+   state's row 0 and the loop's start (its strobe sample k = 0 if the window starts at 0) */
+static int open_fresh(run_ctx *x, gd_error *err) {
+  char path[GD_PATH_MAX + 64];
+  int rc = gdi_path_join(path, sizeof path, x->workdir, "case.yaml", err);
+  if (!rc) rc = gdi_fs_write_atomic(path, x->yaml, strlen(x->yaml), err);
+  if (rc) return rc;
+  x->ts = gdi_writer_open(x->ts_tmp, x->cs.output.format, x->yaml, false, 0, 0, err);
+  if (!x->ts) return err && err->code ? err->code : GD_EIO;
+  x->pc = gdi_writer_open(x->pc_tmp, GD_FORMAT_CSV, NULL, false, 0, 0, err);
+  if (!x->pc) return err && err->code ? err->code : GD_EIO;
+  double row[GD_COLUMNS];
+  gdi_state_row(gd_sim_state(x->sim), row);
+  rc = gdi_writer_row(x->ts, row, err);
+  return rc ? rc : gdi_loop_start(&x->loop, err);
+}
+
+/* close both writers whatever happens to the first (the first error is the one reported),
+   then rename the streams to their final names; *pc_points: the Poincaré rows */
+static int close_streams(run_ctx *x, size_t *pc_points, gd_error *err) {
+  int rc = gdi_writer_sync(x->pc, pc_points, NULL, err);
+  if (rc) return rc;
+  rc = gdi_writer_close(x->ts, err);
+  x->ts = NULL;
+  gd_error pc_err = gdi_error_child(err);
+  int pc_rc = gdi_writer_close(x->pc, rc ? &pc_err : err);
+  x->pc = NULL;
+  if (!rc) rc = pc_rc;
+  if (!rc) rc = gdi_fs_rename(x->ts_tmp, x->ts_final, err);
+  if (!rc) rc = gdi_fs_rename(x->pc_tmp, x->pc_final, err);
+  if (!rc) x->ts_tmp[0] = x->pc_tmp[0] = '\0';
+  return rc;
+}
+
+/* summary.json's status of a loop that ended with stop */
+static const char *status_name(int stop) {
+  if (stop == GD_OK) return "complete";
+  if (stop == GD_EINTERRUPT || stop == GD_ECALLBACK) return "interrupted";
+  return "diverged";
+}
+
+/* the end of a run: a checkpoint at a stop by the caller (so --resume continues from
+   there), the streams, the summary, and with --force the new directory swapped in */
+static int finish(run_ctx *x, const gd_run_opts *opts, gd_run_result *result, gd_error *err) {
+  const gdi_loop *L = &x->loop;
+  int stop = L->status;
+  gd_sim_stats st;
+  gd_sim_get_stats(x->sim, &st);
+  int rc = GD_OK;
+  if ((stop == GD_EINTERRUPT || stop == GD_ECALLBACK) && x->ck_every > 0) rc = checkpoint(x, err);
+  double wall = x->wall_before + (now_s() - x->wall0);
+  size_t pc_points = 0;
+  if (!rc) rc = close_streams(x, &pc_points, err);
+  if (!rc)
+    rc = write_summary(x->summary_path, &x->cs, x->model, &L->acc, &st, status_name(stop),
+                       stop == GD_OK ? NULL : L->msg, L->t_end, wall, L->period,
+                       (unsigned long long)pc_points, err);
+  if (rc) return rc;
+  if (stop == GD_OK) remove(x->ckpt_path); /* nothing left to resume */
+  if (x->swap) {
+    if ((rc = gdi_fs_swap_dir(x->workdir, opts->outdir, err))) return rc;
+    x->swap = false;
+  }
+  if (result) {
+    result->status = stop;
+    result->t_end = L->t_end;
+    result->wall_s = wall;
+    result->stats = st;
+  }
+  return GD_OK;
+}
+
+/* a failure before anything was written (a case refused, an OUTDIR that cannot be made) */
+static int fail_untouched(run_ctx *x, gd_run_result *result, int rc) {
+  ctx_free(x, false);
+  if (result) result->status = rc;
+  return rc;
+}
+
 int gd_run(const gd_case *c, const gd_run_opts *opts, gd_run_result *result, gd_error *err) {
-  double wall0 = now_s();
   if (result) memset(result, 0, sizeof *result);
   if (!opts || (!c && !opts->resume)) GD_FAIL(err, GD_EINVAL, "gd_run: NULL argument");
   int rc = gd_run_check_outdir(opts, err);
   if (rc) return rc;
-
-  run_ctx x;
-  memset(&x, 0, sizeof x);
-  ckpt k;
-  memset(&k, 0, sizeof k);
-
-  /* the case: as given, or the one stored in OUTDIR when resuming */
-  if (opts->resume) {
-    rc = gd_outdir_case(opts->outdir, &x.cs, err);
-    if (rc) return rc;
-  } else {
-    x.cs = *c;
-  }
-  const gd_case *cs = &x.cs;
-  if (!(cs->solver.dt > 0) || !(cs->solver.duration >= 0) || cs->output.every < 1)
-    GD_FAIL(err, GD_ERANGE, "solver.dt, solver.duration, output.every: must be > 0, >= 0, >= 1");
-
-  /* build the model before touching the file system: a bad case is refused untouched */
-  x.model = gd_model_create(cs, err);
-  if (!x.model) return err && err->code ? err->code : GD_EINVAL;
-  x.sim = gd_sim_create(x.model, err);
-  if (!x.sim) {
-    rc = err && err->code ? err->code : GD_ENOMEM;
-    ctx_free(&x, false);
-    return rc;
-  }
-  rc = case_yaml(cs, &x.yaml, &(size_t){0}, err);
+  run_ctx *x = calloc(1, sizeof *x);
+  if (!x) GD_FAIL(err, GD_ENOMEM, "gd_run: out of memory");
+  x->wall0 = now_s();
+  rc = prepare(x, c, opts, err);
+  if (!rc) rc = choose_workdir(x, opts, err);
   if (rc) {
-    ctx_free(&x, false);
+    rc = fail_untouched(x, result, rc);
+    free(x);
     return rc;
   }
-
-  /* where to write: OUTDIR itself, or (--force over results; gd_run_check_outdir has made sure
-     that it holds only what geardyn wrote) a sibling swapped in at the end */
-  if (opts->resume) {
-    snprintf(x.workdir, sizeof x.workdir, "%s", opts->outdir);
-    x.keep_partial = true;
-  } else if (gdi_fs_is_dir(opts->outdir) && holds_results(opts->outdir)) {
-    rc = gdi_fs_make_sibling(opts->outdir, "tmp", x.workdir, sizeof x.workdir, err);
-    if (rc) {
-      ctx_free(&x, false);
-      return rc;
-    }
-    x.swap = true;
-  } else {
-    /* OUTDIR and its missing parents (mkdir -p), now that the case has been accepted */
-    if (!gdi_fs_is_dir(opts->outdir) && (rc = gdi_fs_make_dirs(opts->outdir, err)) != GD_OK) {
-      ctx_free(&x, false);
-      return rc;
-    }
-    snprintf(x.workdir, sizeof x.workdir, "%s", opts->outdir);
+  /* from here a failure removes what this run wrote (a resume keeps its partial outputs) */
+  rc = set_paths(x, err);
+  if (!rc) rc = opts->resume ? open_resume(x, err) : open_fresh(x, err);
+  gdi_loop *L = &x->loop;
+  x->ck_steps =
+      x->ck_every > 0 ? (unsigned long long)fmax(1.0, (double)llround(x->ck_every / L->dt)) : 0;
+  x->to_row = x->every - L->n % x->every;
+  x->to_ck = x->ck_steps ? x->ck_steps - L->n % x->ck_steps : 0;
+  if (!rc) rc = gdi_loop_run(L, err);
+  if (!rc) rc = finish(x, opts, result, err);
+  int stop = L->status;
+  char msg[sizeof L->msg];
+  memcpy(msg, L->msg, sizeof msg);
+  ctx_free(x, rc != GD_OK);
+  free(x);
+  if (rc) {
+    if (result) result->status = rc;
+    return rc;
   }
-  rc = set_paths(&x, err);
-  if (rc) goto fail;
-
-  double dt = cs->solver.dt;
-  unsigned long long nsteps = (unsigned long long)llround(cs->solver.duration / dt);
-  double from = GD_IS_AUTO(cs->output.steady_state_from) ? 0.5 * cs->solver.duration
-                                                           : cs->output.steady_state_from;
-  double omega = cs->drive.frequency;
-  double period = omega > 0 ? 2 * M_PI / omega : (double)GD_NAN;
-  unsigned long long every = (unsigned long long)cs->output.every;
-  double ck_every = opts->checkpoint_every;
-  gdi_stats acc;
-  unsigned long long n = 0, kp = 0;
-  double wall_before = 0;
-
-  if (opts->resume) {
-    /* restore: sim snapshot, accumulators, counters; cut the outputs back to the checkpoint */
-    rc = ckpt_read(x.ckpt_path, &k, err);
-    if (rc) goto fail_keep;
-    rc = gd_sim_restore(x.sim, &k.snap, err);
-    if (rc) goto fail_keep;
-    memcpy(&acc, &k.acc, sizeof acc);
-    n = k.n;
-    kp = k.k_next;
-    wall_before = k.wall_before;
-    if (!(ck_every > 0)) ck_every = k.checkpoint_every;
-    remove(x.summary_path); /* it describes the stop being resumed */
-    rc = reclaim_partial(x.ts_tmp, x.ts_final, err);
-    if (!rc) rc = reclaim_partial(x.pc_tmp, x.pc_final, err);
-    if (rc) goto fail_keep;
-    x.ts = gdi_writer_open(x.ts_tmp, cs->output.format, x.yaml, true, k.ts_rows, k.ts_bytes, err);
-    if (!x.ts) { rc = err && err->code ? err->code : GD_EIO; goto fail_keep; }
-    x.pc = gdi_writer_open(x.pc_tmp, GD_FORMAT_CSV, NULL, true, k.pc_rows, k.pc_bytes, err);
-    if (!x.pc) { rc = err && err->code ? err->code : GD_EIO; goto fail_keep; }
-  } else {
-    /* fresh: case.yaml first, so the directory describes itself, then the streams */
-    char path[GD_PATH_MAX + 64];
-    rc = gdi_path_join(path, sizeof path, x.workdir, "case.yaml", err);
-    if (!rc) rc = gdi_fs_write_atomic(path, x.yaml, strlen(x.yaml), err);
-    if (rc) goto fail;
-    x.ts = gdi_writer_open(x.ts_tmp, cs->output.format, x.yaml, false, 0, 0, err);
-    if (!x.ts) { rc = err && err->code ? err->code : GD_EIO; goto fail; }
-    x.pc = gdi_writer_open(x.pc_tmp, GD_FORMAT_CSV, NULL, false, 0, 0, err);
-    if (!x.pc) { rc = err && err->code ? err->code : GD_EIO; goto fail; }
-    gd_model_matrices mat;
-    gd_model_get_matrices(x.model, &mat);
-    gdi_stats_init(&acc, from, mat.half_backlash);
-    /* first Poincaré index at or after the window start */
-    if (omega > 0) {
-      kp = from > 0 ? (unsigned long long)ceil(from / period) : 0;
-      while ((double)kp * period < from) kp++;
-    }
-    /* the initial state: row 0, Poincaré sample k = 0 if the window starts at 0 */
-    const gd_state *s0 = gd_sim_state(x.sim);
-    double row[GD_COLUMNS];
-    gdi_state_row(s0, row);
-    rc = gdi_writer_row(x.ts, row, err);
-    if (!rc && omega > 0 && kp == 0 && s0->t >= from) {
-      rc = gdi_writer_row(x.pc, row, err);
-      kp = 1;
-    }
-    if (rc) goto fail;
-    gdi_stats_point(&acc, s0);
-  }
-  unsigned long long ck_steps =
-      ck_every > 0 ? (unsigned long long)fmax(1.0, (double)llround(ck_every / dt)) : 0;
-
-  /* the time loop: step, statistics, Poincaré samples, decimated rows, checkpoints */
-  int stop_code = GD_OK;
-  char stop_msg[512] = "";
-  double next_progress = wall0 + 0.5;
-  /* sa: the scalars of the previous step end (the statistics' trapezoids need no more; its
-     q, v, a are not kept); serr: one error record for all steps (written only on failure) */
-  gd_state sa = *gd_sim_state(x.sim), sp;
-  gd_error serr = {0};
-  serr.warn = err ? err->warn : NULL;
-  serr.warn_ctx = err ? err->warn_ctx : NULL;
-  /* steps to the next time-series row and checkpoint (n is a multiple of them there): counted
-     down, not n % every, a 64-bit division in every step */
-  unsigned long long to_row = every - n % every;
-  unsigned long long to_ck = ck_steps ? ck_steps - n % ck_steps : 0;
-  while (n < nsteps) {
-    if (opts->stop && *opts->stop) {
-      stop_code = GD_EINTERRUPT;
-      snprintf(stop_msg, sizeof stop_msg, "interrupted at t = %.9g s", gd_sim_state(x.sim)->t);
-      break;
-    }
-    if (!acc.have_switches0) gdi_stats_before_step(&acc, (double)(n + 1) * dt, x.sim);
-    gdi_state_scalars(&sa, gd_sim_state(x.sim));
-    int src = gd_sim_step(x.sim, &serr);
-    if (src != GD_OK) {
-      /* divergence (or a failed Newton solve): stop at once, keep what is valid */
-      stop_code = src;
-      snprintf(stop_msg, sizeof stop_msg, "%s",
-               serr.msg[0] ? serr.msg : gd_strerror(src));
-      break;
-    }
-    n++;
-    const gd_state *sb = gd_sim_state(x.sim);
-    gdi_stats_step(&acc, &sa, sb);
-    gdi_stats_point(&acc, sb);
-    double row[GD_COLUMNS];
-    /* Poincaré samples inside this step, on the step's interpolant */
-    while (omega > 0 && (double)kp * period <= sb->t) {
-      double tk = (double)kp * period;
-      if (tk >= acc.from && tk > sa.t) {
-        gdi_state_at(x.sim, sb, tk, &sp);
-        gdi_state_row(&sp, row);
-        if ((rc = gdi_writer_row(x.pc, row, err))) goto fail;
-      }
-      kp++;
-    }
-    if (--to_row == 0) {
-      to_row = every;
-      gdi_state_row(sb, row);
-      if ((rc = gdi_writer_row(x.ts, row, err))) goto fail;
-    }
-    if (ck_steps && --to_ck == 0) {
-      to_ck = ck_steps;
-      if (n < nsteps) {
-        /* periodic checkpoint: outputs flushed, their lengths recorded with the state */
-        rc = checkpoint(&x, &k, n, kp, ck_every, wall_before + (now_s() - wall0), &acc, err);
-        if (rc) goto fail;
-      }
-    }
-    if (opts->progress && (n & 1023) == 0) {
-      double tw = now_s();
-      if (tw >= next_progress) {
-        opts->progress(opts->progress_ctx, (double)n / (double)nsteps, sb->t);
-        next_progress = tw + 0.5;
-      }
-    }
-  }
-
-  /* finish: a checkpoint at an interruption (so --resume continues from here), close and
-     rename the streams, then the summary; with --force swap the new directory in */
-  const gd_state *se = gd_sim_state(x.sim);
-  double t_end = stop_code == GD_OK || stop_code == GD_EINTERRUPT ? se->t : sa.t;
-  gd_sim_stats st;
-  gd_sim_get_stats(x.sim, &st);
-  double wall = wall_before + (now_s() - wall0);
-  if (stop_code == GD_EINTERRUPT && ck_every > 0) {
-    if ((rc = checkpoint(&x, &k, n, kp, ck_every, wall, &acc, err))) goto fail;
-  }
-  size_t pc_points = 0;
-  if ((rc = gdi_writer_sync(x.pc, &pc_points, NULL, err))) goto fail;
-  /* close both writers whatever happens to the first: the first error is the one reported */
-  rc = gdi_writer_close(x.ts, err);
-  x.ts = NULL;
-  gd_error pc_err = {0};
-  int pc_rc = gdi_writer_close(x.pc, rc ? &pc_err : err);
-  x.pc = NULL;
-  if (!rc) rc = pc_rc;
-  if (rc) goto fail;
-  if ((rc = gdi_fs_rename(x.ts_tmp, x.ts_final, err))) goto fail;
-  if ((rc = gdi_fs_rename(x.pc_tmp, x.pc_final, err))) goto fail;
-  x.ts_tmp[0] = x.pc_tmp[0] = '\0';
-  const char *status = stop_code == GD_OK ? "complete"
-                       : stop_code == GD_EINTERRUPT ? "interrupted" : "diverged";
-  rc = write_summary(x.summary_path, cs, x.model, &acc, &st, status,
-                     stop_code == GD_OK ? NULL : stop_msg, t_end, wall, period,
-                     (unsigned long long)pc_points, err);
-  if (rc) goto fail;
-  if (stop_code == GD_OK) remove(x.ckpt_path); /* nothing left to resume */
-  if (x.swap) {
-    if ((rc = gdi_fs_swap_dir(x.workdir, opts->outdir, err))) goto fail;
-    x.swap = false;
-  }
-  if (result) {
-    result->status = stop_code;
-    result->t_end = t_end;
-    result->wall_s = wall;
-    result->stats = st;
-  }
-  ctx_free(&x, false);
-  if (stop_code != GD_OK) return gdi_fail(err, stop_code, "%s", stop_msg);
+  if (stop != GD_OK) return gdi_fail(err, stop, "%s", msg);
   return GD_OK;
-
-fail:
-  ctx_free(&x, true);
-  if (result) result->status = rc;
-  return rc;
-fail_keep:
-  /* resume refused or failed before writing: leave the directory as it was */
-  ctx_free(&x, false);
-  if (result) result->status = rc;
-  return rc;
 }

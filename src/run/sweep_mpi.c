@@ -163,7 +163,7 @@ int gd_sweep_run_mpi(const gd_sweep_def *d, const gd_sweep_opts *o, gd_sweep_sum
   root_state rs = {0};
   if (rank == 0) gdi_sweep_set_sink(ctx, root_sink, &rs);
   else gdi_sweep_set_sink(ctx, worker_sink, &q);
-  gd_error xerr = {0};
+  gd_error xerr = gdi_error_child(err);
   int xrc = gdi_sweep_execute(ctx, rank, size, &xerr);
 
   if (rank != 0) {

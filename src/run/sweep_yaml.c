@@ -1,0 +1,187 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* sweep_yaml.c: sweep.yaml, the definition of a sweep OUTDIR: written when it opens, read back to resume */
+#define _POSIX_C_SOURCE 200809L
+
+#include <errno.h>
+#include <libfyaml.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "fsutil.h"
+#include "sweep_internal.h"
+
+const char *gdi_sweep_cont_name(gd_sweep_continuation c) {
+  switch (c) {
+    case GD_CONTINUATION_UP: return "up";
+    case GD_CONTINUATION_DOWN: return "down";
+    case GD_CONTINUATION_BOTH: return "both";
+    case GD_CONTINUATION_NONE: break;
+  }
+  return "none";
+}
+
+/* sweep.yaml: the grid, the options, and the base case as a nested mapping */
+int gdi_sweep_write_yaml(const gd_sweep_def *d, const char *outdir, gd_error *err) {
+  char *cbuf = NULL;
+  size_t clen = 0;
+  FILE *mf = open_memstream(&cbuf, &clen);
+  if (!mf) GD_FAIL(err, GD_ENOMEM, "sweep.yaml: out of memory");
+  int rc = gd_case_write_yaml(&d->base, mf, err);
+  fclose(mf);
+  if (rc) {
+    free(cbuf);
+    return rc;
+  }
+  gdi_sbuf b = {0};
+  gdi_sb_printf(&b, "# geardyn sweep definition, read back by `geardyn sweep --resume`\n");
+  gdi_sb_printf(&b, "# grid order: the first parameter varies fastest; row = point * branches + "
+                "branch\n");
+  gdi_sb_printf(&b, "geardyn_sweep: 1\n");
+  gdi_sb_printf(&b, "geardyn_version: \"%s\"\n", gd_version_string());
+  gdi_sb_printf(&b, "rows: %zu\n", gd_sweep_rows(d));
+  gdi_sb_printf(&b, "params:\n");
+  for (size_t j = 0; j < d->nparams; j++) {
+    gdi_sb_printf(&b, "  - key: %s\n    from: %.17g\n    to: %.17g\n    n: %zu\n", d->param[j].key,
+              d->param[j].from, d->param[j].to, d->param[j].n);
+  }
+  gdi_sb_printf(&b, "continuation: %s\n", gdi_sweep_cont_name(d->continuation));
+  gdi_sb_printf(&b, "lyapunov: %s\n", d->lyapunov ? "true" : "false");
+  gdi_sb_printf(&b, "case_source: \"%s\"\n", d->base.source);
+  gdi_sb_printf(&b, "case:\n");
+  /* indent the case file by two spaces (skip document markers and directives) */
+  const char *p = cbuf;
+  while (p && *p) {
+    const char *nl = strchr(p, '\n');
+    size_t n = nl ? (size_t)(nl - p) : strlen(p);
+    if (!(n >= 3 && strncmp(p, "---", 3) == 0) && !(n >= 3 && strncmp(p, "...", 3) == 0) &&
+        !(n >= 1 && p[0] == '%')) {
+      if (n) gdi_sb_printf(&b, "  %.*s\n", (int)n, p);
+      else gdi_sb_printf(&b, "\n");
+    }
+    p = nl ? nl + 1 : p + n;
+  }
+  free(cbuf);
+  if (b.bad) {
+    free(b.s);
+    GD_FAIL(err, GD_ENOMEM, "sweep.yaml: out of memory");
+  }
+  char path[GD_PATH_MAX + 32];
+  rc = gdi_path_join(path, sizeof path, outdir, "sweep.yaml", err);
+  if (!rc) rc = gdi_fs_write_atomic(path, b.s, b.len, err);
+  free(b.s);
+  return rc;
+}
+
+static const char *yaml_scalar(struct fy_node *map, const char *key) {
+  struct fy_node *n = fy_node_mapping_lookup_by_string(map, key, FY_NT);
+  if (!n || !fy_node_is_scalar(n)) return NULL;
+  return fy_node_get_scalar0(n);
+}
+
+int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
+  char path[GD_PATH_MAX + 32];
+  int rc = gdi_path_join(path, sizeof path, outdir, "sweep.yaml", err);
+  if (rc) return rc;
+  if (!gdi_fs_exists(path))
+    GD_FAIL(err, GD_EIO, "%s: no sweep here (sweep.yaml missing); nothing to resume", outdir);
+  /* read whole and checked as text first (libfyaml 0.7 can loop for ever on some invalid
+     UTF-8), then parsed from memory */
+  char *ytext = NULL; /* borrowed by the document: freed after it */
+  size_t ylen = 0;
+  rc = gdi_fs_read_all(path, &ytext, &ylen, err);
+  if (rc) return rc;
+  if (gdi_text_check(ytext, ylen) < ylen) {
+    free(ytext);
+    GD_FAIL(err, GD_EFORMAT, "%s: not UTF-8 text: not a sweep.yaml geardyn wrote", path);
+  }
+  struct fy_parse_cfg cfg = {.flags = FYPCF_QUIET};
+  struct fy_document *doc = fy_document_build_from_string(&cfg, ytext, ylen);
+  if (!doc) {
+    free(ytext);
+    GD_FAIL(err, GD_EFORMAT, "%s: not a readable YAML file", path);
+  }
+  struct fy_node *root = fy_document_root(doc);
+  gd_sweep_def_default(d);
+  rc = GD_OK;
+  const char *ver = root && fy_node_is_mapping(root) ? yaml_scalar(root, "geardyn_sweep") : NULL;
+  struct fy_node *params = root ? fy_node_mapping_lookup_by_string(root, "params", FY_NT) : NULL;
+  struct fy_node *cnode = root ? fy_node_mapping_lookup_by_string(root, "case", FY_NT) : NULL;
+  if (!ver || strcmp(ver, "1") != 0 || !params || !fy_node_is_sequence(params) || !cnode ||
+      !fy_node_is_mapping(cnode)) {
+    fy_document_destroy(doc);
+    free(ytext);
+    GD_FAIL(err, GD_EFORMAT, "%s: not a geardyn sweep definition (geardyn_sweep: 1, params, case)",
+            path);
+  }
+  /* the grid */
+  void *it = NULL;
+  struct fy_node *pn;
+  while ((pn = fy_node_sequence_iterate(params, &it)) != NULL) {
+    const char *key = fy_node_is_mapping(pn) ? yaml_scalar(pn, "key") : NULL;
+    const char *sf = key ? yaml_scalar(pn, "from") : NULL;
+    const char *st = key ? yaml_scalar(pn, "to") : NULL;
+    const char *sn = key ? yaml_scalar(pn, "n") : NULL;
+    if (!key || !sf || !st || !sn || d->nparams >= GD_SWEEP_MAX_PARAMS ||
+        strlen(key) >= GD_SWEEP_KEY_MAX) {
+      rc = gdi_fail(err, GD_EFORMAT, "%s: params: each entry needs key, from, to, n", path);
+      break;
+    }
+    char *e1, *e2, *e3;
+    gd_sweep_param *p = &d->param[d->nparams];
+    snprintf(p->key, sizeof p->key, "%s", key);
+    p->from = strtod(sf, &e1);
+    p->to = strtod(st, &e2);
+    long long n = strtoll(sn, &e3, 10);
+    if (*e1 || *e2 || *e3 || n < 1) {
+      rc = gdi_fail(err, GD_EFORMAT, "%s: params: %s: bad from/to/n", path, key);
+      break;
+    }
+    p->n = (size_t)n;
+    d->nparams++;
+  }
+  const char *cont = yaml_scalar(root, "continuation");
+  if (!rc && cont) {
+    if (strcmp(cont, "none") == 0) d->continuation = GD_CONTINUATION_NONE;
+    else if (strcmp(cont, "up") == 0) d->continuation = GD_CONTINUATION_UP;
+    else if (strcmp(cont, "down") == 0) d->continuation = GD_CONTINUATION_DOWN;
+    else if (strcmp(cont, "both") == 0) d->continuation = GD_CONTINUATION_BOTH;
+    else rc = gdi_fail(err, GD_EFORMAT, "%s: continuation: '%s' is not none|up|down|both", path, cont);
+  }
+  const char *ly = yaml_scalar(root, "lyapunov");
+  if (!rc && ly) d->lyapunov = strcmp(ly, "false") != 0;
+  const char *src = yaml_scalar(root, "case_source");
+  /* the base case: emit the nested mapping to a file of its own and load it */
+  if (!rc) {
+    char *text = fy_emit_node_to_string(cnode, FYECF_MODE_BLOCK);
+    char cpath[GD_PATH_MAX + 48];
+    rc = gdi_path_join(cpath, sizeof cpath, outdir, ".sweep-case.yaml.tmp", err);
+    if (!rc && !text) rc = gdi_fail(err, GD_ENOMEM, "%s: case: out of memory", path);
+    if (!rc) {
+      FILE *f = fopen(cpath, "w");
+      if (!f) {
+        rc = gdi_fail(err, GD_EIO, "%s: %s", cpath, strerror(errno));
+      } else {
+        int ok = fputs(text, f) >= 0 && fputc('\n', f) != EOF;
+        ok = (fclose(f) == 0) && ok;
+        if (!ok) rc = gdi_fail(err, GD_EIO, "%s: write failed", cpath);
+      }
+      if (!rc) {
+        gd_case_default(&d->base);
+        rc = gd_case_load(&d->base, cpath, err);
+      }
+      unlink(cpath);
+    }
+    free(text);
+    /* messages name the case's own file, without the temporary file's line numbers */
+    if (!rc && src) {
+      snprintf(d->base.source, sizeof d->base.source, "%s", src);
+      memset(d->base.line, 0, sizeof d->base.line);
+    }
+  }
+  fy_document_destroy(doc);
+  free(ytext);
+  return rc;
+}
+
