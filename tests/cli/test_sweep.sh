@@ -166,6 +166,11 @@ done
 "$BIN" sweep --resume "$T/nonexistent" >/dev/null 2>&1
 check "[ $? -eq 2 ]" "resume of nothing: exit 2"
 
+# a point's warnings reach stderr, each once: the Lyapunov re-run of a continued point of the
+# backlash case misses a load switch in its copy's schedule
+"$BIN" sweep --set pair.backlash=2e-6 --set solver.duration=0.3 --param drive.mean_torque --values 40:60:4 --continuation up -o "$T/w1" --quiet 2>"$T/err"
+check "[ $? -eq 0 ]" "continued backlash sweep: exit 0"
+check "[ \$(grep -c '^geardyn: warning: lyapunov: ' '$T/err') -eq 1 ]" "a sweep point's Lyapunov warning on stderr, once"
 # two MPI ranks give the same bytes as one thread
 if ldd "$BIN" 2>/dev/null | grep -q libmpi; then
   if command -v mpirun >/dev/null; then

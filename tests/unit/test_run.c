@@ -679,6 +679,85 @@ static void sliding_mode_summary(void) {
   }
 }
 
+/* a progress callback that returns `status` from its first call on (after 1024 steps) */
+typedef struct progress_rec {
+  int status, calls;
+  double fraction, t;
+} progress_rec;
+
+static int progress_status(void *ctx, double fraction, double t) {
+  progress_rec *p = ctx;
+  p->calls++;
+  p->fraction = fraction;
+  p->t = t;
+  return p->status;
+}
+
+/* run c into dir with the progress callback and checkpoints every ck s (0: none) */
+static int run_with_progress(const gd_case *c, const char *dir, double ck, progress_rec *p,
+                             gd_run_result *r, gd_error *err) {
+  gd_run_opts o;
+  memset(&o, 0, sizeof o);
+  o.outdir = dir;
+  o.checkpoint_every = ck;
+  o.progress = progress_status;
+  o.progress_ctx = p;
+  return gd_run(c, &o, r, err);
+}
+
+/* the progress callback's status (CVRhsFn's contract): 0 goes on to the end; 1 stops the run
+   after step 1024 as the stop flag does (GD_EINTERRUPT, summary "interrupted" there, valid
+   outputs, a checkpoint that --resume continues to the bits of an uninterrupted run); -1
+   stops it the same way with GD_ECALLBACK and the value in the message */
+static void progress_callback_status(void) {
+  char ref[300], go[300], stopped[300], failed[300];
+  snprintf(ref, sizeof ref, "%s/cb_ref", root);
+  snprintf(go, sizeof go, "%s/cb_go", root);
+  snprintf(stopped, sizeof stopped, "%s/cb_stop", root);
+  snprintf(failed, sizeof failed, "%s/cb_fail", root);
+  gd_case c;
+  short_case(&c, 0.03, GD_FORMAT_CSV, 5);
+  gd_error err = {0};
+  GD_CHECK_STATUS(run_into(&c, ref, false, 0, NULL, &err), GD_OK);
+
+  progress_rec p0 = {0, 0, 0, 0};
+  gd_run_result r;
+  GD_CHECK_STATUS(run_with_progress(&c, go, 0, &p0, &r, &err), GD_OK);
+  GD_CHECK(p0.calls >= 1);
+  GD_CHECK(same_summary(ref, go));
+
+  progress_rec p1 = {1, 0, 0, 0};
+  GD_CHECK_STATUS(run_with_progress(&c, stopped, 0.01, &p1, &r, &err), GD_EINTERRUPT);
+  GD_CHECK_EQ_INT(p1.calls, 1);
+  GD_CHECK_EQ_INT(r.status, GD_EINTERRUPT);
+  GD_CHECK(r.t_end == p1.t && p1.t == 1024.0 * c.solver.dt);
+  GD_CHECK(strstr(err.msg, "progress callback") != NULL);
+  cJSON *j = load_json(stopped);
+  GD_CHECK(j && strcmp(cJSON_GetObjectItem(j, "status")->valuestring, "interrupted") == 0 &&
+           num(j, "t_stop", NULL, NULL) == r.t_end);
+  cJSON_Delete(j);
+  memset(&err, 0, sizeof err);
+  GD_CHECK_STATUS(resume(stopped, &err), GD_OK);
+  GD_CHECK(same_summary(ref, stopped));
+  GD_CHECK(same_series(ref, stopped, "timeseries"));
+  GD_CHECK(same_series(ref, stopped, "poincare"));
+
+  progress_rec pf = {-1, 0, 0, 0};
+  memset(&err, 0, sizeof err);
+  GD_CHECK_STATUS(run_with_progress(&c, failed, 0, &pf, &r, &err), GD_ECALLBACK);
+  GD_CHECK_EQ_INT(r.status, GD_ECALLBACK);
+  GD_CHECK_EQ_INT(err.code, GD_ECALLBACK);
+  GD_CHECK(strstr(err.msg, "returned -1") != NULL);
+  j = load_json(failed);
+  GD_CHECK(j && strcmp(cJSON_GetObjectItem(j, "status")->valuestring, "interrupted") == 0 &&
+           strstr(cJSON_GetObjectItem(j, "message")->valuestring, "returned -1") != NULL);
+  cJSON_Delete(j);
+  gd_series s;
+  GD_CHECK_STATUS(gd_series_read(failed, "timeseries", &s, &err), GD_OK);
+  GD_CHECK(s.n > 0 && s.col[0][s.n - 1] <= r.t_end);
+  gd_series_free(&s);
+}
+
 int main(void) {
   snprintf(root, sizeof root, "/tmp/gd_test_run_XXXXXX");
   if (!mkdtemp(root)) return 1;
@@ -689,6 +768,7 @@ int main(void) {
   resume_checks(GD_FORMAT_HDF5);
   refusal_and_force();
   divergence();
+  progress_callback_status();
   stats_episodes();
   impacts_vs_series(0.0);
   impacts_vs_series(2e-6);

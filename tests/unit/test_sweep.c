@@ -401,6 +401,129 @@ static void test_continued_lyapunov(void) {
   gd_sweep_result_free(&rest);
 }
 
+/* a warning sink that keeps what it receives */
+typedef struct warn_log {
+  int n, lyapunov;
+  char last[512];
+} warn_log;
+
+static void keep_warning(void *ctx, const char *message) {
+  warn_log *w = ctx;
+  w->n++;
+  if (strncmp(message, "lyapunov: ", 10) == 0) w->lyapunov++;
+  snprintf(w->last, sizeof w->last, "%s", message);
+}
+
+/* the Lyapunov re-run of a continued point warns (its copy's load schedule missed a switch:
+   the backlash case, 2b = 2 um, continued up over mean torques 40 .. 60 N m in 0.3 s runs);
+   the warning reaches the sweep caller's sink through the OpenMP driver, once, and without
+   the re-run (lyapunov off) it does not come */
+static void test_warnings_reach_caller(void) {
+  gd_sweep_def d;
+  gd_sweep_def_default(&d);
+  gd_error e = {0};
+  GD_CHECK_STATUS(gd_case_set(&d.base, "pair.backlash=2e-6", &e), GD_OK);
+  GD_CHECK_STATUS(gd_case_set(&d.base, "solver.duration=0.3", &e), GD_OK);
+  gd_sweep_param_parse("drive.mean_torque", "40:60:4", &d.param[0], &e);
+  d.nparams = 1;
+  d.continuation = GD_CONTINUATION_UP;
+  d.lyapunov = true;
+  char dir[300];
+  snprintf(dir, sizeof dir, "%s/warn", tmpdir);
+  gd_sweep_opts o;
+  gd_sweep_opts_default(&o);
+  o.outdir = dir;
+  o.nthreads = 2;
+  warn_log w = {0};
+  gd_error we = {0};
+  we.warn = keep_warning;
+  we.warn_ctx = &w;
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, NULL, &we), GD_OK);
+  GD_CHECK_EQ_INT(w.lyapunov, 1);
+  printf("# sweep warnings: %d, last: %s\n", w.n, w.last);
+
+  warn_log w0 = {0};
+  we.warn_ctx = &w0;
+  d.lyapunov = false;
+  o.force = true;
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, NULL, &we), GD_OK);
+  GD_CHECK_EQ_INT(w0.lyapunov, 0);
+}
+
+/* the progress callback's status: stop after `after` rows with `status` */
+typedef struct stop_after {
+  size_t after;
+  int status, calls;
+} stop_after;
+
+static int progress_stop(void *ctx, size_t done, size_t total) {
+  stop_after *s = ctx;
+  (void)total;
+  s->calls++;
+  return done >= s->after ? s->status : 0;
+}
+
+/* a progress callback returning 1 after the second row interrupts the sweep (GD_EINTERRUPT,
+   the journal valid, no tables) and --resume completes it to the bits of an uninterrupted
+   run; one returning -1 gives GD_ECALLBACK with the value in the message, and after the last
+   row still writes the tables */
+static void test_progress_status(void) {
+  gd_sweep_def d;
+  short_def(&d);
+  gd_error e = {0};
+  gd_sweep_param_parse("drive.mean_torque", "40:60:5", &d.param[0], &e);
+  d.nparams = 1;
+  d.lyapunov = false;
+  char whole[300], cut[300], fail[300], last[300];
+  snprintf(whole, sizeof whole, "%s/cb_whole", tmpdir);
+  snprintf(cut, sizeof cut, "%s/cb_cut", tmpdir);
+  snprintf(fail, sizeof fail, "%s/cb_fail", tmpdir);
+  snprintf(last, sizeof last, "%s/cb_last", tmpdir);
+  gd_sweep_opts o;
+  gd_sweep_opts_default(&o);
+  o.nthreads = 1;
+  gd_sweep_summary s;
+  o.outdir = whole;
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, &s, &e), GD_OK);
+
+  stop_after sa = {2, 1, 0};
+  o.outdir = cut;
+  o.progress = progress_stop;
+  o.progress_ctx = &sa;
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, &s, &e), GD_EINTERRUPT);
+  GD_CHECK_EQ_INT(s.done, 2);
+  GD_CHECK_EQ_INT(sa.calls, 2);
+  GD_CHECK(strstr(e.msg, "progress callback") != NULL);
+  size_t n = 0;
+  char *csv = slurp(cut, "sweep.csv", &n);
+  GD_CHECK(csv == NULL);
+  free(csv);
+  o.progress = NULL;
+  o.resume = true;
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, &s, &e), GD_OK);
+  GD_CHECK_EQ_INT(s.resumed, 2);
+  GD_CHECK(same_file(whole, cut, "sweep.csv"));
+  GD_CHECK(same_file(whole, cut, "poincare.csv"));
+
+  stop_after sf = {1, -1, 0};
+  o.resume = false;
+  o.outdir = fail;
+  o.progress = progress_stop;
+  o.progress_ctx = &sf;
+  memset(&e, 0, sizeof e);
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, &s, &e), GD_ECALLBACK);
+  GD_CHECK_EQ_INT(e.code, GD_ECALLBACK);
+  GD_CHECK(strstr(e.msg, "returned -1") != NULL);
+  GD_CHECK_EQ_INT(s.done, 1);
+
+  stop_after sl = {5, -1, 0};
+  o.outdir = last;
+  o.progress_ctx = &sl;
+  GD_CHECK_STATUS(gd_sweep_run(&d, &o, &s, &e), GD_ECALLBACK);
+  GD_CHECK_EQ_INT(s.done, 5);
+  GD_CHECK(same_file(whole, last, "sweep.csv"));
+}
+
 int main(void) {
   snprintf(tmpdir, sizeof tmpdir, "%s/tests/test_sweep.tmp", GD_BINARY_DIR);
   char cmd[600];
@@ -412,5 +535,7 @@ int main(void) {
   test_continuation_state();
   test_continued_lyapunov();
   test_run_determinism_resume();
+  test_warnings_reach_caller();
+  test_progress_status();
   return gd_test_summary();
 }
