@@ -80,67 +80,75 @@ static void csv_name(gdi_sbuf *b, const char *name, const char *unit) {
   else gdi_sb_printf(b, "%s", name);
 }
 
-static int write_csvs(const gd_sweep_def *d, const gd_sweep_result *res, const char *outdir,
-                      gd_error *err) {
-  size_t rows = gd_sweep_rows(d);
-  gdi_sbuf b = {0};
-  /* sweep.csv: one row per point and branch */
-  gdi_sb_printf(&b, "row,point,branch");
-  for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(&b, ",%s", d->param[j].key);
-  gdi_sb_printf(&b, ",status");
-  for (int c = 1; c < 27; c++) {
-    if (c == 25) continue;
-    gdi_sb_printf(&b, ",");
-    csv_name(&b, fixed_cols[c].name, fixed_cols[c].unit);
-  }
-  gdi_sb_printf(&b, ",regime\n");
-  for (size_t i = 0; i < rows; i++) {
-    const gd_sweep_result *r = &res[i];
-    gdi_sb_printf(&b, "%zu,%zu,%s", r->row, r->point, branch_text(d, r->branch));
-    for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(&b, ",%.17g", r->value[j]);
-    gdi_sb_printf(&b, ",%s", status_text(r->status));
-    for (int c = 1; c < 27; c++) {
-      if (c == 25) continue;
-      if (fixed_cols[c].kind == 1) gdi_sb_printf(&b, ",%.0f", col_value(r, c));
-      else gdi_sb_printf(&b, ",%.17g", col_value(r, c));
-    }
-    gdi_sb_printf(&b, ",%s\n", r->regime[0] ? r->regime : "-");
-  }
-  if (b.bad) {
-    free(b.s);
-    GD_FAIL(err, GD_ENOMEM, "sweep.csv: out of memory");
+/* text into OUTDIR/name atomically, unless the buffer ran out of memory */
+static int write_text(const char *outdir, const char *name, gdi_sbuf *b, gd_error *err) {
+  if (b->bad) {
+    free(b->s);
+    GD_FAIL(err, GD_ENOMEM, "%s: out of memory", name);
   }
   char path[GD_PATH_MAX + 32];
-  int rc = gdi_path_join(path, sizeof path, outdir, "sweep.csv", err);
-  if (!rc) rc = gdi_fs_write_atomic(path, b.s, b.len, err);
-  free(b.s);
-  if (rc) return rc;
+  int rc = gdi_path_join(path, sizeof path, outdir, name, err);
+  if (!rc) rc = gdi_fs_write_atomic(path, b->s, b->len, err);
+  free(b->s);
+  return rc;
+}
 
-  /* poincare.csv: every sample with its point's parameters */
-  gdi_sbuf q = {0};
-  gdi_sb_printf(&q, "row,point,branch");
-  for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(&q, ",%s", d->param[j].key);
-  gdi_sb_printf(&q, ",t[s]");
-  for (int k = 0; k < GD_SWEEP_NOBS; k++) gdi_sb_printf(&q, ",%s[%s]", gd_sweep_obs_name(k), gd_sweep_obs_unit(k));
-  gdi_sb_printf(&q, "\n");
+/* sweep.csv: one row per point and branch */
+static void sweep_csv(const gd_sweep_def *d, const gd_sweep_result *res, size_t rows,
+                      gdi_sbuf *b) {
+  gdi_sb_printf(b, "row,point,branch");
+  for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(b, ",%s", d->param[j].key);
+  gdi_sb_printf(b, ",status");
+  for (int c = 1; c < 27; c++) {
+    if (c == 25) continue;
+    gdi_sb_printf(b, ",");
+    csv_name(b, fixed_cols[c].name, fixed_cols[c].unit);
+  }
+  gdi_sb_printf(b, ",regime\n");
+  for (size_t i = 0; i < rows; i++) {
+    const gd_sweep_result *r = &res[i];
+    gdi_sb_printf(b, "%zu,%zu,%s", r->row, r->point, branch_text(d, r->branch));
+    for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(b, ",%.17g", r->value[j]);
+    gdi_sb_printf(b, ",%s", status_text(r->status));
+    for (int c = 1; c < 27; c++) {
+      if (c == 25) continue;
+      if (fixed_cols[c].kind == 1) gdi_sb_printf(b, ",%.0f", col_value(r, c));
+      else gdi_sb_printf(b, ",%.17g", col_value(r, c));
+    }
+    gdi_sb_printf(b, ",%s\n", r->regime[0] ? r->regime : "-");
+  }
+}
+
+/* poincare.csv: every sample with its point's parameters */
+static void poincare_csv(const gd_sweep_def *d, const gd_sweep_result *res, size_t rows,
+                         gdi_sbuf *b) {
+  gdi_sb_printf(b, "row,point,branch");
+  for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(b, ",%s", d->param[j].key);
+  gdi_sb_printf(b, ",t[s]");
+  for (int k = 0; k < GD_SWEEP_NOBS; k++)
+    gdi_sb_printf(b, ",%s[%s]", gd_sweep_obs_name(k), gd_sweep_obs_unit(k));
+  gdi_sb_printf(b, "\n");
   for (size_t i = 0; i < rows; i++) {
     const gd_sweep_result *r = &res[i];
     for (size_t k = 0; k < r->npoincare; k++) {
       const double *s = r->poincare + k * (1 + GD_SWEEP_NOBS);
-      gdi_sb_printf(&q, "%zu,%zu,%s", r->row, r->point, branch_text(d, r->branch));
-      for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(&q, ",%.17g", r->value[j]);
-      for (int c = 0; c < 1 + GD_SWEEP_NOBS; c++) gdi_sb_printf(&q, ",%.17g", s[c]);
-      gdi_sb_printf(&q, "\n");
+      gdi_sb_printf(b, "%zu,%zu,%s", r->row, r->point, branch_text(d, r->branch));
+      for (size_t j = 0; j < d->nparams; j++) gdi_sb_printf(b, ",%.17g", r->value[j]);
+      for (int c = 0; c < 1 + GD_SWEEP_NOBS; c++) gdi_sb_printf(b, ",%.17g", s[c]);
+      gdi_sb_printf(b, "\n");
     }
   }
-  if (q.bad) {
-    free(q.s);
-    GD_FAIL(err, GD_ENOMEM, "poincare.csv: out of memory");
-  }
-  rc = gdi_path_join(path, sizeof path, outdir, "poincare.csv", err);
-  if (!rc) rc = gdi_fs_write_atomic(path, q.s, q.len, err);
-  free(q.s);
-  return rc;
+}
+
+static int write_csvs(const gd_sweep_def *d, const gd_sweep_result *res, const char *outdir,
+                      gd_error *err) {
+  size_t rows = gd_sweep_rows(d);
+  gdi_sbuf b = {0}, q = {0};
+  sweep_csv(d, res, rows, &b);
+  int rc = write_text(outdir, "sweep.csv", &b, err);
+  if (rc) return rc;
+  poincare_csv(d, res, rows, &q);
+  return write_text(outdir, "poincare.csv", &q, err);
 }
 
 /* hdf5: a string attribute */
@@ -184,7 +192,121 @@ static hid_t h5_group(hid_t loc, const char *name) {
   return g;
 }
 
-/* sweep.h5: /table/<column> (one value per row), /poincare/{data,offset,count} */
+/* the buffers of sweep.h5's columns: one value per row, the flat Poincaré rows */
+typedef struct h5_bufs {
+  double *col;
+  long long *icol;
+  unsigned long long *off, *cnt;
+  double *pdata;
+  char *strs;
+  size_t total;  /* Poincaré samples of all rows */
+} h5_bufs;
+
+static void h5_bufs_free(h5_bufs *b) {
+  free(b->col);
+  free(b->icol);
+  free(b->off);
+  free(b->cnt);
+  free(b->pdata);
+  free(b->strs);
+}
+
+static int h5_bufs_alloc(h5_bufs *b, const gd_sweep_result *res, size_t rows) {
+  memset(b, 0, sizeof *b);
+  for (size_t i = 0; i < rows; i++) b->total += res[i].npoincare;
+  size_t n = rows ? rows : 1;
+  b->col = malloc(n * sizeof *b->col);
+  b->icol = malloc(n * sizeof *b->icol);
+  b->off = malloc(n * sizeof *b->off);
+  b->cnt = malloc(n * sizeof *b->cnt);
+  b->pdata = malloc((b->total ? b->total : 1) * (1 + GD_SWEEP_NOBS) * sizeof *b->pdata);
+  b->strs = malloc(n * GD_SWEEP_REGIME_MAX);
+  return b->col && b->icol && b->off && b->cnt && b->pdata && b->strs ? 0 : -1;
+}
+
+/* /table: index columns, parameters, the scalar results and the regime; non-zero on failure */
+static int h5_table(hid_t tg, const gd_sweep_def *d, const gd_sweep_result *res, size_t rows,
+                    h5_bufs *b) {
+  hsize_t dims1[1] = {rows};
+  int bad = 0;
+  for (size_t i = 0; i < rows; i++) b->icol[i] = (long long)res[i].row;
+  bad |= h5_dataset(tg, "row", H5T_NATIVE_LLONG, 1, dims1, b->icol, NULL);
+  for (size_t i = 0; i < rows; i++) b->icol[i] = (long long)res[i].point;
+  bad |= h5_dataset(tg, "point", H5T_NATIVE_LLONG, 1, dims1, b->icol, NULL);
+  for (size_t i = 0; i < rows; i++) b->icol[i] = res[i].branch;
+  bad |= h5_dataset(tg, "branch", H5T_NATIVE_LLONG, 1, dims1, b->icol, NULL);
+  for (size_t j = 0; j < d->nparams && !bad; j++) {
+    for (size_t i = 0; i < rows; i++) b->col[i] = res[i].value[j];
+    bad |= h5_dataset(tg, d->param[j].key, H5T_NATIVE_DOUBLE, 1, dims1, b->col, NULL);
+  }
+  for (int c = 0; c < 28 && !bad; c++) {
+    if (fixed_cols[c].kind == 2) continue;
+    const char *u = fixed_cols[c].unit[0] ? fixed_cols[c].unit : NULL;
+    if (fixed_cols[c].kind == 1) {
+      for (size_t i = 0; i < rows; i++) b->icol[i] = (long long)col_value(&res[i], c);
+      bad |= h5_dataset(tg, fixed_cols[c].name, H5T_NATIVE_LLONG, 1, dims1, b->icol, u);
+    } else {
+      for (size_t i = 0; i < rows; i++) b->col[i] = col_value(&res[i], c);
+      bad |= h5_dataset(tg, fixed_cols[c].name, H5T_NATIVE_DOUBLE, 1, dims1, b->col, u);
+    }
+  }
+  if (bad) return bad;
+  /* regime as fixed-length strings */
+  memset(b->strs, 0, (rows ? rows : 1) * GD_SWEEP_REGIME_MAX);
+  for (size_t i = 0; i < rows; i++)
+    snprintf(b->strs + i * GD_SWEEP_REGIME_MAX, GD_SWEEP_REGIME_MAX, "%s", res[i].regime);
+  hid_t st = H5Tcopy(H5T_C_S1);
+  H5Tset_size(st, GD_SWEEP_REGIME_MAX);
+  bad |= h5_dataset(tg, "regime", st, 1, dims1, b->strs, NULL);
+  H5Tclose(st);
+  return bad;
+}
+
+/* /poincare: the ragged set as flat rows t, y1, z1, p, h, dte, dthx2 and per-row offset and
+   count; non-zero on failure */
+static int h5_poincare(hid_t pg, const gd_sweep_result *res, size_t rows, h5_bufs *b) {
+  size_t o = 0;
+  for (size_t i = 0; i < rows; i++) {
+    b->off[i] = o;
+    b->cnt[i] = res[i].npoincare;
+    if (res[i].npoincare)
+      memcpy(b->pdata + o * (1 + GD_SWEEP_NOBS), res[i].poincare,
+             res[i].npoincare * (1 + GD_SWEEP_NOBS) * sizeof *b->pdata);
+    o += res[i].npoincare;
+  }
+  hsize_t dims1[1] = {rows}, dims2[2] = {b->total, 1 + GD_SWEEP_NOBS};
+  int bad = h5_dataset(pg, "data", H5T_NATIVE_DOUBLE, 2, dims2, b->pdata, NULL);
+  bad |= h5_dataset(pg, "offset", H5T_NATIVE_ULLONG, 1, dims1, b->off, NULL);
+  bad |= h5_dataset(pg, "count", H5T_NATIVE_ULLONG, 1, dims1, b->cnt, NULL);
+  bad |= h5_attr_str(pg, "columns", "t,y1,z1,p,h,dte,dthx2");
+  bad |= h5_attr_str(pg, "units", "s,m,m,m,m,m,rad/s");
+  return bad;
+}
+
+/* the file tmp: attributes, /table and /poincare (no timestamps: identical bytes per run);
+   non-zero on failure */
+static int h5_file(const char *tmp, const gd_sweep_def *d, const gd_sweep_result *res,
+                   size_t rows, h5_bufs *b) {
+  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);  /* errors come back as return values */
+  hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+  hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  H5Pclose(fcpl);
+  if (f < 0) return 1;
+  int bad = h5_attr_str(f, "grid_order", "first parameter fastest; row = point * branches + branch");
+  bad |= h5_attr_str(f, "continuation", gdi_sweep_cont_name(d->continuation));
+  bad |= h5_attr_str(f, "geardyn_version", gd_version_string());
+  hid_t tg = h5_group(f, "table"), pg = h5_group(f, "poincare");
+  bad |= tg < 0 || pg < 0;
+  if (!bad) bad |= h5_table(tg, d, res, rows, b);
+  if (!bad) bad |= h5_poincare(pg, res, rows, b);
+  if (tg >= 0) H5Gclose(tg);
+  if (pg >= 0) H5Gclose(pg);
+  if (H5Fclose(f) < 0) bad = 1;
+  return bad;
+}
+
+/* sweep.h5: /table/<column> (one value per row), /poincare/{data,offset,count}, written to
+   a temporary file, synced and renamed */
 static int write_h5(const gd_sweep_def *d, const gd_sweep_result *res, const char *outdir,
                     gd_error *err) {
   size_t rows = gd_sweep_rows(d);
@@ -192,87 +314,13 @@ static int write_h5(const gd_sweep_def *d, const gd_sweep_result *res, const cha
   int rc = gdi_path_join(path, sizeof path, outdir, "sweep.h5", err);
   if (!rc) rc = gdi_path_join(tmp, sizeof tmp, outdir, "sweep.h5.tmp", err);
   if (rc) return rc;
-  size_t total = 0;
-  for (size_t i = 0; i < rows; i++) total += res[i].npoincare;
-  double *col = malloc((rows ? rows : 1) * sizeof *col);
-  long long *icol = malloc((rows ? rows : 1) * sizeof *icol);
-  unsigned long long *off = malloc((rows ? rows : 1) * sizeof *off);
-  unsigned long long *cnt = malloc((rows ? rows : 1) * sizeof *cnt);
-  double *pdata = malloc((total ? total : 1) * (1 + GD_SWEEP_NOBS) * sizeof *pdata);
-  char *strs = malloc((rows ? rows : 1) * GD_SWEEP_REGIME_MAX);
-  if (!col || !icol || !off || !cnt || !pdata || !strs) {
-    free(col); free(icol); free(off); free(cnt); free(pdata); free(strs);
+  h5_bufs b;
+  if (h5_bufs_alloc(&b, res, rows)) {
+    h5_bufs_free(&b);
     GD_FAIL(err, GD_ENOMEM, "sweep.h5: out of memory");
   }
-  H5Eset_auto2(H5E_DEFAULT, NULL, NULL);  /* errors come back as return values */
-  hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
-  hid_t f = H5Fcreate(tmp, H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
-  H5Pclose(fcpl);
-  int bad = f < 0;
-  hid_t tg = -1, pg = -1;
-  if (!bad) {
-    bad |= h5_attr_str(f, "grid_order", "first parameter fastest; row = point * branches + branch");
-    bad |= h5_attr_str(f, "continuation", gdi_sweep_cont_name(d->continuation));
-    bad |= h5_attr_str(f, "geardyn_version", gd_version_string());
-    tg = h5_group(f, "table");
-    pg = h5_group(f, "poincare");
-    bad |= tg < 0 || pg < 0;
-  }
-  hsize_t dims1[1] = {rows};
-  /* index columns, parameters, then the scalar results */
-  if (!bad) {
-    for (size_t i = 0; i < rows; i++) icol[i] = (long long)res[i].row;
-    bad |= h5_dataset(tg, "row", H5T_NATIVE_LLONG, 1, dims1, icol, NULL);
-    for (size_t i = 0; i < rows; i++) icol[i] = (long long)res[i].point;
-    bad |= h5_dataset(tg, "point", H5T_NATIVE_LLONG, 1, dims1, icol, NULL);
-    for (size_t i = 0; i < rows; i++) icol[i] = res[i].branch;
-    bad |= h5_dataset(tg, "branch", H5T_NATIVE_LLONG, 1, dims1, icol, NULL);
-    for (size_t j = 0; j < d->nparams && !bad; j++) {
-      for (size_t i = 0; i < rows; i++) col[i] = res[i].value[j];
-      bad |= h5_dataset(tg, d->param[j].key, H5T_NATIVE_DOUBLE, 1, dims1, col, NULL);
-    }
-    for (int c = 0; c < 28 && !bad; c++) {
-      if (fixed_cols[c].kind == 2) continue;
-      const char *u = fixed_cols[c].unit[0] ? fixed_cols[c].unit : NULL;
-      if (fixed_cols[c].kind == 1) {
-        for (size_t i = 0; i < rows; i++) icol[i] = (long long)col_value(&res[i], c);
-        bad |= h5_dataset(tg, fixed_cols[c].name, H5T_NATIVE_LLONG, 1, dims1, icol, u);
-      } else {
-        for (size_t i = 0; i < rows; i++) col[i] = col_value(&res[i], c);
-        bad |= h5_dataset(tg, fixed_cols[c].name, H5T_NATIVE_DOUBLE, 1, dims1, col, u);
-      }
-    }
-    /* regime as fixed-length strings */
-    memset(strs, 0, (rows ? rows : 1) * GD_SWEEP_REGIME_MAX);
-    for (size_t i = 0; i < rows; i++)
-      snprintf(strs + i * GD_SWEEP_REGIME_MAX, GD_SWEEP_REGIME_MAX, "%s", res[i].regime);
-    hid_t st = H5Tcopy(H5T_C_S1);
-    H5Tset_size(st, GD_SWEEP_REGIME_MAX);
-    bad |= h5_dataset(tg, "regime", st, 1, dims1, strs, NULL);
-    H5Tclose(st);
-  }
-  /* the ragged Poincaré set: flat rows t, y1, z1, p, h, dte, dthx2 and per-row offset/count */
-  if (!bad) {
-    size_t o = 0;
-    for (size_t i = 0; i < rows; i++) {
-      off[i] = o;
-      cnt[i] = res[i].npoincare;
-      if (res[i].npoincare)
-        memcpy(pdata + o * (1 + GD_SWEEP_NOBS), res[i].poincare,
-               res[i].npoincare * (1 + GD_SWEEP_NOBS) * sizeof *pdata);
-      o += res[i].npoincare;
-    }
-    hsize_t dims2[2] = {total, 1 + GD_SWEEP_NOBS};
-    bad |= h5_dataset(pg, "data", H5T_NATIVE_DOUBLE, 2, dims2, pdata, NULL);
-    bad |= h5_dataset(pg, "offset", H5T_NATIVE_ULLONG, 1, dims1, off, NULL);
-    bad |= h5_dataset(pg, "count", H5T_NATIVE_ULLONG, 1, dims1, cnt, NULL);
-    bad |= h5_attr_str(pg, "columns", "t,y1,z1,p,h,dte,dthx2");
-    bad |= h5_attr_str(pg, "units", "s,m,m,m,m,m,rad/s");
-  }
-  if (tg >= 0) H5Gclose(tg);
-  if (pg >= 0) H5Gclose(pg);
-  if (f >= 0 && H5Fclose(f) < 0) bad = 1;
-  free(col); free(icol); free(off); free(cnt); free(pdata); free(strs);
+  int bad = h5_file(tmp, d, res, rows, &b);
+  h5_bufs_free(&b);
   if (bad) {
     unlink(tmp);
     GD_FAIL(err, GD_EIO, "%s: HDF5 write failed", tmp);

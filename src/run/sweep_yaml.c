@@ -80,42 +80,25 @@ static const char *yaml_scalar(struct fy_node *map, const char *key) {
   return fy_node_get_scalar0(n);
 }
 
-int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
-  char path[GD_PATH_MAX + 32];
-  int rc = gdi_path_join(path, sizeof path, outdir, "sweep.yaml", err);
+/* the file at path as a YAML document, read whole and checked as text first (libfyaml 0.7
+   can loop for ever on some invalid UTF-8), then parsed from memory; *text is borrowed by the
+   document: freed after it */
+static int read_document(const char *path, char **text, struct fy_document **doc,
+                         gd_error *err) {
+  size_t len = 0;
+  int rc = gdi_fs_read_all(path, text, &len, err);
   if (rc) return rc;
-  if (!gdi_fs_exists(path))
-    GD_FAIL(err, GD_EIO, "%s: no sweep here (sweep.yaml missing); nothing to resume", outdir);
-  /* read whole and checked as text first (libfyaml 0.7 can loop for ever on some invalid
-     UTF-8), then parsed from memory */
-  char *ytext = NULL; /* borrowed by the document: freed after it */
-  size_t ylen = 0;
-  rc = gdi_fs_read_all(path, &ytext, &ylen, err);
-  if (rc) return rc;
-  if (gdi_text_check(ytext, ylen) < ylen) {
-    free(ytext);
+  if (gdi_text_check(*text, len) < len)
     GD_FAIL(err, GD_EFORMAT, "%s: not UTF-8 text: not a sweep.yaml geardyn wrote", path);
-  }
   struct fy_parse_cfg cfg = {.flags = FYPCF_QUIET};
-  struct fy_document *doc = fy_document_build_from_string(&cfg, ytext, ylen);
-  if (!doc) {
-    free(ytext);
-    GD_FAIL(err, GD_EFORMAT, "%s: not a readable YAML file", path);
-  }
-  struct fy_node *root = fy_document_root(doc);
-  gd_sweep_def_default(d);
-  rc = GD_OK;
-  const char *ver = root && fy_node_is_mapping(root) ? yaml_scalar(root, "geardyn_sweep") : NULL;
-  struct fy_node *params = root ? fy_node_mapping_lookup_by_string(root, "params", FY_NT) : NULL;
-  struct fy_node *cnode = root ? fy_node_mapping_lookup_by_string(root, "case", FY_NT) : NULL;
-  if (!ver || strcmp(ver, "1") != 0 || !params || !fy_node_is_sequence(params) || !cnode ||
-      !fy_node_is_mapping(cnode)) {
-    fy_document_destroy(doc);
-    free(ytext);
-    GD_FAIL(err, GD_EFORMAT, "%s: not a geardyn sweep definition (geardyn_sweep: 1, params, case)",
-            path);
-  }
-  /* the grid */
+  *doc = fy_document_build_from_string(&cfg, *text, len);
+  if (!*doc) GD_FAIL(err, GD_EFORMAT, "%s: not a readable YAML file", path);
+  return GD_OK;
+}
+
+/* params: the grid, each entry key, from, to, n */
+static int load_params(struct fy_node *params, const char *path, gd_sweep_def *d,
+                       gd_error *err) {
   void *it = NULL;
   struct fy_node *pn;
   while ((pn = fy_node_sequence_iterate(params, &it)) != NULL) {
@@ -124,64 +107,91 @@ int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
     const char *st = key ? yaml_scalar(pn, "to") : NULL;
     const char *sn = key ? yaml_scalar(pn, "n") : NULL;
     if (!key || !sf || !st || !sn || d->nparams >= GD_SWEEP_MAX_PARAMS ||
-        strlen(key) >= GD_SWEEP_KEY_MAX) {
-      rc = gdi_fail(err, GD_EFORMAT, "%s: params: each entry needs key, from, to, n", path);
-      break;
-    }
+        strlen(key) >= GD_SWEEP_KEY_MAX)
+      GD_FAIL(err, GD_EFORMAT, "%s: params: each entry needs key, from, to, n", path);
     char *e1, *e2, *e3;
     gd_sweep_param *p = &d->param[d->nparams];
     snprintf(p->key, sizeof p->key, "%s", key);
     p->from = strtod(sf, &e1);
     p->to = strtod(st, &e2);
     long long n = strtoll(sn, &e3, 10);
-    if (*e1 || *e2 || *e3 || n < 1) {
-      rc = gdi_fail(err, GD_EFORMAT, "%s: params: %s: bad from/to/n", path, key);
-      break;
-    }
+    if (*e1 || *e2 || *e3 || n < 1)
+      GD_FAIL(err, GD_EFORMAT, "%s: params: %s: bad from/to/n", path, key);
     p->n = (size_t)n;
     d->nparams++;
   }
+  return GD_OK;
+}
+
+/* continuation and lyapunov, where given */
+static int load_options(struct fy_node *root, const char *path, gd_sweep_def *d,
+                        gd_error *err) {
   const char *cont = yaml_scalar(root, "continuation");
-  if (!rc && cont) {
+  if (cont) {
     if (strcmp(cont, "none") == 0) d->continuation = GD_CONTINUATION_NONE;
     else if (strcmp(cont, "up") == 0) d->continuation = GD_CONTINUATION_UP;
     else if (strcmp(cont, "down") == 0) d->continuation = GD_CONTINUATION_DOWN;
     else if (strcmp(cont, "both") == 0) d->continuation = GD_CONTINUATION_BOTH;
-    else rc = gdi_fail(err, GD_EFORMAT, "%s: continuation: '%s' is not none|up|down|both", path, cont);
+    else GD_FAIL(err, GD_EFORMAT, "%s: continuation: '%s' is not none|up|down|both", path, cont);
   }
   const char *ly = yaml_scalar(root, "lyapunov");
-  if (!rc && ly) d->lyapunov = strcmp(ly, "false") != 0;
-  const char *src = yaml_scalar(root, "case_source");
-  /* the base case: emit the nested mapping to a file of its own and load it */
-  if (!rc) {
-    char *text = fy_emit_node_to_string(cnode, FYECF_MODE_BLOCK);
-    char cpath[GD_PATH_MAX + 48];
-    rc = gdi_path_join(cpath, sizeof cpath, outdir, ".sweep-case.yaml.tmp", err);
-    if (!rc && !text) rc = gdi_fail(err, GD_ENOMEM, "%s: case: out of memory", path);
-    if (!rc) {
-      FILE *f = fopen(cpath, "w");
-      if (!f) {
-        rc = gdi_fail(err, GD_EIO, "%s: %s", cpath, strerror(errno));
-      } else {
-        int ok = fputs(text, f) >= 0 && fputc('\n', f) != EOF;
-        ok = (fclose(f) == 0) && ok;
-        if (!ok) rc = gdi_fail(err, GD_EIO, "%s: write failed", cpath);
-      }
-      if (!rc) {
-        gd_case_default(&d->base);
-        rc = gd_case_load(&d->base, cpath, err);
-      }
-      unlink(cpath);
-    }
-    free(text);
-    /* messages name the case's own file, without the temporary file's line numbers */
-    if (!rc && src) {
-      snprintf(d->base.source, sizeof d->base.source, "%s", src);
-      memset(d->base.line, 0, sizeof d->base.line);
-    }
+  if (ly) d->lyapunov = strcmp(ly, "false") != 0;
+  return GD_OK;
+}
+
+/* the base case: the nested mapping emitted to a file of its own in outdir and loaded; its
+   messages then name the case's own file (src), without the temporary file's line numbers */
+static int load_base_case(struct fy_node *cnode, const char *outdir, const char *path,
+                          const char *src, gd_case *c, gd_error *err) {
+  char cpath[GD_PATH_MAX + 48];
+  int rc = gdi_path_join(cpath, sizeof cpath, outdir, ".sweep-case.yaml.tmp", err);
+  if (rc) return rc;
+  char *text = fy_emit_node_to_string(cnode, FYECF_MODE_BLOCK);
+  if (!text) GD_FAIL(err, GD_ENOMEM, "%s: case: out of memory", path);
+  FILE *f = fopen(cpath, "w");
+  if (!f) {
+    rc = gdi_fail(err, GD_EIO, "%s: %s", cpath, strerror(errno));
+  } else {
+    int ok = fputs(text, f) >= 0 && fputc('\n', f) != EOF;
+    ok = (fclose(f) == 0) && ok;
+    if (!ok) rc = gdi_fail(err, GD_EIO, "%s: write failed", cpath);
   }
-  fy_document_destroy(doc);
-  free(ytext);
+  if (!rc) {
+    gd_case_default(c);
+    rc = gd_case_load(c, cpath, err);
+  }
+  unlink(cpath);
+  free(text);
+  if (!rc && src) {
+    snprintf(c->source, sizeof c->source, "%s", src);
+    memset(c->line, 0, sizeof c->line);
+  }
   return rc;
 }
 
+int gd_sweep_load(const char *outdir, gd_sweep_def *d, gd_error *err) {
+  char path[GD_PATH_MAX + 32];
+  int rc = gdi_path_join(path, sizeof path, outdir, "sweep.yaml", err);
+  if (rc) return rc;
+  if (!gdi_fs_exists(path))
+    GD_FAIL(err, GD_EIO, "%s: no sweep here (sweep.yaml missing); nothing to resume", outdir);
+  char *ytext = NULL;
+  struct fy_document *doc = NULL;
+  rc = read_document(path, &ytext, &doc, err);
+  struct fy_node *root = doc ? fy_document_root(doc) : NULL;
+  gd_sweep_def_default(d);
+  const char *ver = root && fy_node_is_mapping(root) ? yaml_scalar(root, "geardyn_sweep") : NULL;
+  struct fy_node *params = ver ? fy_node_mapping_lookup_by_string(root, "params", FY_NT) : NULL;
+  struct fy_node *cnode = ver ? fy_node_mapping_lookup_by_string(root, "case", FY_NT) : NULL;
+  if (!rc && (!ver || strcmp(ver, "1") != 0 || !params || !fy_node_is_sequence(params) ||
+              !cnode || !fy_node_is_mapping(cnode)))
+    rc = gdi_fail(err, GD_EFORMAT,
+                  "%s: not a geardyn sweep definition (geardyn_sweep: 1, params, case)", path);
+  if (!rc) rc = load_params(params, path, d, err);
+  if (!rc) rc = load_options(root, path, d, err);
+  if (!rc)
+    rc = load_base_case(cnode, outdir, path, yaml_scalar(root, "case_source"), &d->base, err);
+  if (doc) fy_document_destroy(doc);
+  free(ytext);
+  return rc;
+}
