@@ -107,4 +107,7 @@ typedef struct gdi_sbuf {
 
 void gdi_sb_printf(gdi_sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* b's text into OUTDIR/name atomically (GD_ENOMEM if b ran out of memory); frees the text */
+int gdi_sb_write(gdi_sbuf *b, const char *outdir, const char *name, gd_error *err);
+
 #endif

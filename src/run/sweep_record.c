@@ -6,6 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fsutil.h"
 #include "sweep_internal.h"
 
 /* the growable text buffer of the journal records, sweep.yaml and the CSV tables */
@@ -34,6 +35,18 @@ void gdi_sb_printf(gdi_sbuf *b, const char *fmt, ...) {
     b->s = ns;
     b->cap = nc;
   }
+}
+
+int gdi_sb_write(gdi_sbuf *b, const char *outdir, const char *name, gd_error *err) {
+  if (b->bad) {
+    free(b->s);
+    GD_FAIL(err, GD_ENOMEM, "%s: out of memory", name);
+  }
+  char path[GD_PATH_MAX + 32];
+  int rc = gdi_path_join(path, sizeof path, outdir, name, err);
+  if (!rc) rc = gdi_fs_write_atomic(path, b->s, b->len, err);
+  free(b->s);
+  return rc;
 }
 
 /* the scalar fields of a result in record order */

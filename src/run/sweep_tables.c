@@ -80,19 +80,6 @@ static void csv_name(gdi_sbuf *b, const char *name, const char *unit) {
   else gdi_sb_printf(b, "%s", name);
 }
 
-/* text into OUTDIR/name atomically, unless the buffer ran out of memory */
-static int write_text(const char *outdir, const char *name, gdi_sbuf *b, gd_error *err) {
-  if (b->bad) {
-    free(b->s);
-    GD_FAIL(err, GD_ENOMEM, "%s: out of memory", name);
-  }
-  char path[GD_PATH_MAX + 32];
-  int rc = gdi_path_join(path, sizeof path, outdir, name, err);
-  if (!rc) rc = gdi_fs_write_atomic(path, b->s, b->len, err);
-  free(b->s);
-  return rc;
-}
-
 /* sweep.csv: one row per point and branch */
 static void sweep_csv(const gd_sweep_def *d, const gd_sweep_result *res, size_t rows,
                       gdi_sbuf *b) {
@@ -145,10 +132,10 @@ static int write_csvs(const gd_sweep_def *d, const gd_sweep_result *res, const c
   size_t rows = gd_sweep_rows(d);
   gdi_sbuf b = {0}, q = {0};
   sweep_csv(d, res, rows, &b);
-  int rc = write_text(outdir, "sweep.csv", &b, err);
+  int rc = gdi_sb_write(&b, outdir, "sweep.csv", err);
   if (rc) return rc;
   poincare_csv(d, res, rows, &q);
-  return write_text(outdir, "poincare.csv", &q, err);
+  return gdi_sb_write(&q, outdir, "poincare.csv", err);
 }
 
 /* hdf5: a string attribute */

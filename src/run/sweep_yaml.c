@@ -23,6 +23,40 @@ const char *gdi_sweep_cont_name(gd_sweep_continuation c) {
 }
 
 /* sweep.yaml: the grid, the options, and the base case as a nested mapping */
+/* the definition's own keys: grid, options, the case's source */
+static void yaml_head(gdi_sbuf *b, const gd_sweep_def *d) {
+  gdi_sb_printf(b, "# geardyn sweep definition, read back by `geardyn sweep --resume`\n");
+  gdi_sb_printf(b, "# grid order: the first parameter varies fastest; row = point * branches + "
+                   "branch\n");
+  gdi_sb_printf(b, "geardyn_sweep: 1\n");
+  gdi_sb_printf(b, "geardyn_version: \"%s\"\n", gd_version_string());
+  gdi_sb_printf(b, "rows: %zu\n", gd_sweep_rows(d));
+  gdi_sb_printf(b, "params:\n");
+  for (size_t j = 0; j < d->nparams; j++)
+    gdi_sb_printf(b, "  - key: %s\n    from: %.17g\n    to: %.17g\n    n: %zu\n",
+                  d->param[j].key, d->param[j].from, d->param[j].to, d->param[j].n);
+  gdi_sb_printf(b, "continuation: %s\n", gdi_sweep_cont_name(d->continuation));
+  gdi_sb_printf(b, "lyapunov: %s\n", d->lyapunov ? "true" : "false");
+  gdi_sb_printf(b, "case_source: \"%s\"\n", d->base.source);
+}
+
+/* the case file's text indented by two spaces under "case:" (without document markers and
+   directives) */
+static void yaml_case(gdi_sbuf *b, const char *text) {
+  gdi_sb_printf(b, "case:\n");
+  const char *p = text;
+  while (p && *p) {
+    const char *nl = strchr(p, '\n');
+    size_t n = nl ? (size_t)(nl - p) : strlen(p);
+    if (!(n >= 3 && strncmp(p, "---", 3) == 0) && !(n >= 3 && strncmp(p, "...", 3) == 0) &&
+        !(n >= 1 && p[0] == '%')) {
+      if (n) gdi_sb_printf(b, "  %.*s\n", (int)n, p);
+      else gdi_sb_printf(b, "\n");
+    }
+    p = nl ? nl + 1 : p + n;
+  }
+}
+
 int gdi_sweep_write_yaml(const gd_sweep_def *d, const char *outdir, gd_error *err) {
   char *cbuf = NULL;
   size_t clen = 0;
@@ -35,43 +69,10 @@ int gdi_sweep_write_yaml(const gd_sweep_def *d, const char *outdir, gd_error *er
     return rc;
   }
   gdi_sbuf b = {0};
-  gdi_sb_printf(&b, "# geardyn sweep definition, read back by `geardyn sweep --resume`\n");
-  gdi_sb_printf(&b, "# grid order: the first parameter varies fastest; row = point * branches + "
-                "branch\n");
-  gdi_sb_printf(&b, "geardyn_sweep: 1\n");
-  gdi_sb_printf(&b, "geardyn_version: \"%s\"\n", gd_version_string());
-  gdi_sb_printf(&b, "rows: %zu\n", gd_sweep_rows(d));
-  gdi_sb_printf(&b, "params:\n");
-  for (size_t j = 0; j < d->nparams; j++) {
-    gdi_sb_printf(&b, "  - key: %s\n    from: %.17g\n    to: %.17g\n    n: %zu\n", d->param[j].key,
-              d->param[j].from, d->param[j].to, d->param[j].n);
-  }
-  gdi_sb_printf(&b, "continuation: %s\n", gdi_sweep_cont_name(d->continuation));
-  gdi_sb_printf(&b, "lyapunov: %s\n", d->lyapunov ? "true" : "false");
-  gdi_sb_printf(&b, "case_source: \"%s\"\n", d->base.source);
-  gdi_sb_printf(&b, "case:\n");
-  /* indent the case file by two spaces (skip document markers and directives) */
-  const char *p = cbuf;
-  while (p && *p) {
-    const char *nl = strchr(p, '\n');
-    size_t n = nl ? (size_t)(nl - p) : strlen(p);
-    if (!(n >= 3 && strncmp(p, "---", 3) == 0) && !(n >= 3 && strncmp(p, "...", 3) == 0) &&
-        !(n >= 1 && p[0] == '%')) {
-      if (n) gdi_sb_printf(&b, "  %.*s\n", (int)n, p);
-      else gdi_sb_printf(&b, "\n");
-    }
-    p = nl ? nl + 1 : p + n;
-  }
+  yaml_head(&b, d);
+  yaml_case(&b, cbuf);
   free(cbuf);
-  if (b.bad) {
-    free(b.s);
-    GD_FAIL(err, GD_ENOMEM, "sweep.yaml: out of memory");
-  }
-  char path[GD_PATH_MAX + 32];
-  rc = gdi_path_join(path, sizeof path, outdir, "sweep.yaml", err);
-  if (!rc) rc = gdi_fs_write_atomic(path, b.s, b.len, err);
-  free(b.s);
-  return rc;
+  return gdi_sb_write(&b, outdir, "sweep.yaml", err);
 }
 
 static const char *yaml_scalar(struct fy_node *map, const char *key) {

@@ -1,7 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /* test_run.c: the simulate driver: files, summary against its series, Poincaré timing and
    order, checkpoint/resume bit-identity (clean stop and kill), refusals, force, divergence,
-   impact counting (with and without backlash) */
+   the progress callback's status, impact counting (with and without backlash) */
 #define _XOPEN_SOURCE 700
 
 #include <cjson/cJSON.h>

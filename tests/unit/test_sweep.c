@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* test_sweep.c: grids, journal records, point evaluation against simulate, determinism, resume */
+/* test_sweep.c: grids, journal records, point evaluation against simulate, determinism, resume,
+   warnings of the points, the progress callback's status */
 #define _POSIX_C_SOURCE 200809L
 
 #include <cjson/cJSON.h>
