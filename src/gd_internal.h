@@ -40,6 +40,12 @@ size_t gdi_text_check(const char *s, size_t len);
    below the remainder. Off: the bound decides first (the default) */
 int gdi_sim_exact_test(gd_sim *s, int on, unsigned long long counts[4]);
 
+/* the interpolant of gd_mesh_stiffness (mesh.c), for the simulation's inline k_m table: *k
+   the n + 1 node values (k[n] = k[0]) at theta1 = i period / n, and, when the interpolant is
+   the periodic cubic spline (return 1), *k2 its n + 1 second derivatives there; linear
+   (return 0): *k2 = NULL. The arrays live as long as the mesh */
+int gdi_mesh_interpolant(const gd_mesh *m, const double **k, const double **k2);
+
 /* two versions of a hot function chosen at load time (GCC's function multiversioning, an
    ifunc): x86-64-v4 (AVX-512) and the baseline; they must compute the same bits (lane-wise
    IEEE operations with -ffp-contract=off, sums in a fixed order). -DGD_NO_CLONES: baseline

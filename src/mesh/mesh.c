@@ -650,6 +650,12 @@ double gd_mesh_stiffness(const gd_mesh *m, double theta1) {
 
 size_t gd_mesh_positions(const gd_mesh *m) { return m->n; }
 
+int gdi_mesh_interpolant(const gd_mesh *m, const double **k, const double **k2) {
+  *k = m->k;
+  *k2 = m->cubic ? m->k2 : NULL;
+  return m->cubic;
+}
+
 int gd_mesh_pairs(const gd_mesh *m) { return m->pairs; }
 
 int gd_mesh_sample_at(const gd_mesh *m, size_t i, gd_mesh_sample *out) {

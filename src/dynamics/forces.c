@@ -1,0 +1,111 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* forces.c: the equations of motion off the hot path (forces.h): the mesh and the residual at
+   any instant, the accelerations, the initial state, and the inline k_m table */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "forces.h"
+
+void gdi_mesh_at(const gd_sim *s, double t, const double *q, const double *v, mesh_eval *me) {
+  time_ctx c;
+  ctx_make(s, NULL, t, grid_index(s, t), q[GD_DOF_THX1], &c);
+  mesh_eval_ctx(s, &c, q, v, me);
+}
+
+void gdi_residual(const gd_sim *s, double t, const double *q, const double *v, const double *a,
+                  double T2, double *r, mesh_eval *me) {
+  gdi_mesh_at(s, t, q, v, me);
+  residual_r(s, me->T1, T2, q, v, a, me, r);
+}
+
+void gdi_eom_accel(const gd_sim *s, double t, const double *q, const double *v, double T2,
+                   double *a) {
+  mesh_eval me;
+  double f[GD_NDOF], zero[GD_NDOF] = {0};
+  gdi_residual(s, t, q, v, zero, T2, f, &me);
+  for (int i = 0; i < GD_NDOF; i++) a[i] = f[i] / s->M[i];
+}
+
+/* the initial state of the case: rest (doc/theory.md §7) or static equilibrium */
+void gdi_initial_state(const gd_sim *s, double T2, double *q, double *v, double *a,
+                       int *contact) {
+  memset(q, 0, GD_NDOF * sizeof *q);
+  memset(v, 0, GD_NDOF * sizeof *v);
+  double e0 = s->e_m; /* theta1(0) = 0: sin term vanishes */
+  if (s->init == GD_INITIAL_STATIC) {
+    /* static equations K q + f V = F with phi1 = 0: the thx2 row gives the mesh force
+       f = T2(0) / V_thx2; every supported DOF then follows from its own row, and phi2 from p
+       by the inverse of h on the side of f */
+    double f = T2 / s->V[GD_DOF_THX2];
+    double vq = 0.0;
+    for (int i = 0; i < GD_NDOF; i++) {
+      if (i == GD_DOF_THX1 || i == GD_DOF_THX2) continue;
+      q[i] = (s->F0[i] - f * s->V[i]) / s->K[i];
+      vq += s->V[i] * q[i];
+    }
+    double k0 = s->kfac * gd_mesh_stiffness(s->mesh, 0.0);
+    double hh = f / k0;
+    double p = hh > 0.0 ? hh + s->b : (hh < 0.0 ? hh - s->b : 0.0);
+    q[GD_DOF_THX2] = (p + e0 - vq) / s->V[GD_DOF_THX2];
+  } else {
+    /* rest: p(0) = 0, the centre of the gap with backlash */
+    q[GD_DOF_THX2] = e0 / s->V[GD_DOF_THX2];
+  }
+  mesh_eval me;
+  gdi_mesh_at(s, 0.0, q, v, &me);
+  *contact = contact_state(s, me.p);
+  gdi_eom_accel(s, 0.0, q, v, T2, a);
+}
+
+/* the inline table: the mesh's own interpolant (gdi_mesh_interpolant: node values and, for a
+   cubic, the periodic spline's second derivatives) turned into each interval's power form.
+   On [i, i + 1]: k = a k_i + b k_i+1 + ((a^3 - a) k2_i + (b^3 - b) k2_i+1) step^2 / 6 with
+   a = 1 - b, in powers of b; zero second derivatives give the linear interpolant (spur
+   tables jump). Fewer than 4 positions: TABLE_DIRECT, gd_mesh_stiffness itself. Also the
+   bound k2max on kfac |k''| for the step's acceptance by a bound: the cubic's (linear in b on
+   each interval, so at its ends: c2, c2 + 3 c3 as k'' step^2 / 2); the linear table's is 0
+   when it is constant, else +inf (its kinks): no bound */
+int gdi_table_build(gd_sim *s, double period) {
+  size_t n = gd_mesh_positions(s->mesh);
+  s->tab_mode = TABLE_DIRECT;
+  s->k2max = GD_INF;
+  s->tab_period = period;
+  s->tab_iperiod = 1.0 / period;
+  if (n < 4) return GD_OK;
+  s->tab_c = calloc(n, sizeof *s->tab_c);
+  if (!s->tab_c) return GD_ENOMEM;
+  const double *k = NULL, *k2 = NULL;
+  const int cubic = gdi_mesh_interpolant(s->mesh, &k, &k2);
+  s->tab_n = n;
+  s->tab_mask = (n & (n - 1)) == 0 ? (long long)n - 1 : 0;
+  double step = period / (double)n;
+  s->tab_istep = 1.0 / step;
+  const double h6 = step * step / 6.0;
+  int flat = 1;
+  for (size_t i = 0; i < n; i++) {
+    double *c = s->tab_c[i];
+    c[0] = k[i];
+    if (cubic) {
+      c[1] = (k[i + 1] - k[i]) - (2.0 * k2[i] + k2[i + 1]) * h6;
+      c[2] = 3.0 * k2[i] * h6;
+      c[3] = (k2[i + 1] - k2[i]) * h6;
+    } else {
+      c[1] = k[i + 1] - k[i];
+      c[2] = 0.0;
+      c[3] = 0.0;
+      flat = flat && c[1] == 0.0;
+    }
+  }
+  s->tab_mode = cubic ? TABLE_CUBIC : TABLE_LINEAR;
+  if (cubic) {
+    double m2 = 0.0;
+    for (size_t i = 0; i < n; i++)
+      m2 = fmax(m2, fmax(fabs(2.0 * s->tab_c[i][2]),
+                         fabs(2.0 * s->tab_c[i][2] + 6.0 * s->tab_c[i][3])));
+    s->k2max = s->kfac * m2 * s->tab_istep * s->tab_istep;
+  } else if (flat) {
+    s->k2max = 0.0;
+  }
+  return GD_OK;
+}
