@@ -131,6 +131,7 @@ static __attribute__((noinline)) int newmark_more(gd_sim *s, const step_ctx *res
   const double *restrict ibd = jl->ibd;
   const double *restrict V = s->V;
   double u[GD_NDOF], y[GD_NDOF], r[GD_NDOF], da[GD_NDOF];
+  s->more_calls++;
   for (int i = 0; i < GD_NDOF; i++) {
     u[i] = jl->u[i];
     da[i] = a[i] - sc->ap[i];

@@ -159,6 +159,7 @@ struct gd_sim {
   double vnorm_all;                /* max |V_i| rscale_i over all rows */
   int exact_test;                  /* gdi_sim_exact_test: the exact test decides, both counted */
   unsigned long long test_counts[4];
+  unsigned long long more_calls;    /* calls of newmark's further corrections (for the tests) */
   /* k_m table evaluated here: the mesh's own interpolant as one cubic in the fraction b of
      each interval, k = c0 + c1 b + c2 b^2 + c3 b^3 (power form: a short dependency chain in
      the step), made from the mesh's node values and spline (gdi_table_build) */
