@@ -172,6 +172,96 @@ static __attribute__((noinline)) int newmark_more(gd_sim *s, const step_ctx *res
   return GD_ENOCONV;
 }
 
+/* what the acceptance of the fast path's iterate needs: the linearisation about the
+   predictor (k, e, e' there, dk/dtheta kth, the branch's h, h' and damping, the theta1
+   coupling lam), the step's c1 = h/2 and c2 = h^2/4, and the correction: da of th_x1 and of
+   the tilts per gear, V.da and the iterate's th_x1 rate */
+typedef struct fast_rem {
+  double k0, e0, ed0, kth, hl, hpl, lam;
+  int onl;
+  double c1, c2;
+  double da3[2], da4[2], da5[2];
+  double vda, vx1n;
+} fast_rem;
+
+/* the fast path's acceptance of its iterate *me, in the branch that the mesh force was
+   linearised in: 1 if the remainder is within the tolerance */
+static inline __attribute__((always_inline)) int fast_accept(gd_sim *s, const jac_level *jl,
+                                                             const fast_rem *fr,
+                                                             const mesh_eval *restrict me) {
+  const double *restrict V = s->V;
+  const double k0 = fr->k0, e0 = fr->e0, ed0 = fr->ed0, kth = fr->kth, hl = fr->hl;
+  const double hpl = fr->hpl, lam = fr->lam, c1 = fr->c1, c2 = fr->c2;
+  const double vda = fr->vda, vx1n = fr->vx1n;
+  const double *da3 = fr->da3, *da4 = fr->da4, *da5 = fr->da5;
+  const int onl = fr->onl;
+  /* acceptance by a bound first: every term of the remainder mm below is second order in
+     the correction, with a closed-form bound from dth = |th_x1 - th_x1p| = |h^2/4 da_x1| and
+     dp = |p - pp| <= |h^2/4 V.da| + e_r ord dth (within one branch h - hl = p - pp):
+       (k1 - k0) h1 - kth dth hl <= 1/2 max|k''| dth^2 |h1| + |kth| dth dp, |h1| <= |hl| + dp
+       k0 h' ((e1 - e0) - ep0 dth) <= k0 h' e_r ord^2 dth^2 / 2
+       c_m ((e1' - e0') - h/2 ep0 da_x1) = c_m (ep1 - ep0)(w1 + phi1') <= c_m e_r ord^2 dth |w1 + phi1'|
+     (Taylor with the integral remainder: the periodic cubic spline is C2). This bounds the
+     true remainder of the iterate; the exact test below computes the same remainder with
+     round-off (its differences cancel k h, k e, c_m e', lam da), so where the two differ it
+     is the bound that is right, and only for a remainder within round-off of the
+     tolerance can their decisions differ (gdi_sim_exact_test counts that). The bound is
+     known ~30 cycles before the exact value (the iterate's table lookup), and its branch
+     gates the end of the step. Without a cubic table k2max is +inf and the bound NaN or
+     inf: no. Grouped by powers of the correction, for a short chain to the branch */
+  const double ak0 = fabs(k0), cmo = onl ? s->cm : 0.0;
+  const double dth = fabs(c2 * da5[0]);
+  const double dp = fabs(c2 * vda) + s->ste_d1 * dth;
+  const double spin = fabs(s->w[0] + vx1n);
+  const double c_dd = 0.5 * s->k2max * (fabs(hl) + dp) + ak0 * hpl * 0.5 * s->ste_d2;
+  const double mb = dth * (dth * c_dd + (fabs(kth) * dp + cmo * s->ste_d2 * spin));
+  double rb = mb * s->vnorm_plain;
+  for (int g = 0; g < 2; g++) {
+    int o = 6 * g;
+    double jc = jl->cj2[g];
+    double by = (mb * fabs(V[o + 3]) + jc * fabs(da5[g] * da4[g])) * s->rscale[o + 3];
+    double bz = (mb * fabs(V[o + 4]) + jc * fabs(da5[g] * da3[g])) * s->rscale[o + 4];
+    if (!(by <= rb)) rb = by;
+    if (!(bz <= rb)) rb = bz;
+  }
+  if (rb <= s->tolF && !s->exact_test) {
+    s->st.stats.newton_iterations++; /* the test counts as the residual's evaluation */
+    return 1;
+  }
+  /* the residual after the correction by differences: J_a da = -R(ap) (in the branch lin)
+     cancels everything linear in a, leaving the mesh force's change beyond its
+     linearisation, (k1 - k0) h1 - k0 h'(e1 - e0) - c_m (e1' - e0') - lam da_x1 along V
+     (h is linear in one branch), and the gyroscopic terms' bilinear remainder, row thy
+     J (h/2)^2 da_x da_z, row thz -J (h/2)^2 da_x da_y */
+  double mm = (me->k - k0) * me->h - k0 * hpl * (me->e - e0) -
+              (onl ? s->cm * (me->ed - ed0) : 0.0) - lam * da5[0];
+  double rn = fabs(mm) * s->vnorm_plain;
+  for (int g = 0; g < 2; g++) {
+    int o = 6 * g;
+    double jc = jl->cj2[g];
+    double ry = -mm * V[o + 3] - jc * (da5[g] * da4[g]);
+    double rz = -mm * V[o + 4] + jc * (da5[g] * da3[g]);
+    double xy = fabs(ry) * s->rscale[o + 3], xz = fabs(rz) * s->rscale[o + 4];
+    if (!(xy <= rn)) rn = xy;
+    if (!(xz <= rn)) rn = xz;
+  }
+  if (s->exact_test) {
+    /* gdi_sim_exact_test: both tests, and what the bound would have decided, up to the
+       exact test's own round-off: 64 u of the magnitudes its differences cancel (a few
+       roundings each), along V (all rows' weights) */
+    const double ru = 64.0 * (0.5 * DBL_EPSILON);
+    const double ro = ru * (ak0 * (fabs(hl) + dp + 2.0 * fabs(e0) + s->ste_d1 * dth) +
+                            cmo * (2.0 * fabs(ed0) + s->ste_d1 * (c1 * fabs(da5[0]) + dth * spin)) +
+                            fabs(lam * da5[0])) * s->vnorm_all;
+    s->test_counts[0]++;
+    if (rb <= s->tolF) s->test_counts[1]++;
+    if (rb <= s->tolF && !(rn <= s->tolF + ro)) s->test_counts[2]++;
+    if (!(rn <= rb + ro)) s->test_counts[3]++;
+  }
+  s->st.stats.newton_iterations++;
+  return rn <= s->tolF;
+}
+
 /* a pair of a 12-vector as two scalars (lanes 2k, 2k + 1) */
 static inline v2d pair2(double lo, double hi) { return (v2d){lo, hi}; }
 
@@ -367,87 +457,16 @@ int gdi_newmark(gd_sim *s, double t0, double t1, long long n1, const double *res
     s->st.stats.newton_iterations++;
   }
   if (s->diff_ok && me->branch == lin) {
-    /* acceptance by a bound first: every term of the remainder mm below is second order in
-       the correction, with a closed-form bound from dth = |th_x1 - th_x1p| = |h^2/4 da_x1| and
-       dp = |p - pp| <= |h^2/4 V.da| + e_r ord dth (within one branch h - hl = p - pp):
-         (k1 - k0) h1 - kth dth hl <= 1/2 max|k''| dth^2 |h1| + |kth| dth dp, |h1| <= |hl| + dp
-         k0 h' ((e1 - e0) - ep0 dth) <= k0 h' e_r ord^2 dth^2 / 2
-         c_m ((e1' - e0') - h/2 ep0 da_x1) = c_m (ep1 - ep0)(w1 + phi1') <= c_m e_r ord^2 dth |w1 + phi1'|
-       (Taylor with the integral remainder: the periodic cubic spline is C2). This bounds the
-       true remainder of the iterate; the exact test below computes the same remainder with
-       round-off (its differences cancel k h, k e, c_m e', lam da), so where the two differ it
-       is the bound that is right, and only for a remainder within round-off of the
-       tolerance can their decisions differ (gdi_sim_exact_test counts that). The bound is
-       known ~30 cycles before the exact value (the iterate's table lookup), and its branch
-       gates the end of the step. Without a cubic table k2max is +inf and the bound NaN or
-       inf: no. Grouped by powers of the correction, for a short chain to the branch */
-    const double ak0 = fabs(k0), cmo = onl ? s->cm : 0.0;
-    const double dth = fabs(c2 * da5[0]);
-    const double dp = fabs(c2 * vda) + s->ste_d1 * dth;
-    const double spin = fabs(s->w[0] + vx1n);
-    const double c_dd = 0.5 * s->k2max * (fabs(hl) + dp) + ak0 * hpl * 0.5 * s->ste_d2;
-    const double mb = dth * (dth * c_dd + (fabs(kth) * dp + cmo * s->ste_d2 * spin));
-    double rb = mb * s->vnorm_plain;
-    for (int g = 0; g < 2; g++) {
-      int o = 6 * g;
-      double jc = jl->cj2[g];
-      double by = (mb * fabs(V[o + 3]) + jc * fabs(da5[g] * da4[g])) * s->rscale[o + 3];
-      double bz = (mb * fabs(V[o + 4]) + jc * fabs(da5[g] * da3[g])) * s->rscale[o + 4];
-      if (!(by <= rb)) rb = by;
-      if (!(bz <= rb)) rb = bz;
-    }
-    if (rb <= s->tolF && !s->exact_test) {
-      s->st.stats.newton_iterations++; /* the test counts as the residual's evaluation */
-      return GD_OK;
-    }
-    /* the residual after the correction by differences: J_a da = -R(ap) (in the branch lin)
-       cancels everything linear in a, leaving the mesh force's change beyond its
-       linearisation, (k1 - k0) h1 - k0 h'(e1 - e0) - c_m (e1' - e0') - lam da_x1 along V
-       (h is linear in one branch), and the gyroscopic terms' bilinear remainder, row thy
-       J (h/2)^2 da_x da_z, row thz -J (h/2)^2 da_x da_y */
-    double mm = (me->k - k0) * me->h - k0 * hpl * (me->e - e0) -
-                (onl ? s->cm * (me->ed - ed0) : 0.0) - lam * da5[0];
-    double rn = fabs(mm) * s->vnorm_plain;
-    for (int g = 0; g < 2; g++) {
-      int o = 6 * g;
-      double jc = jl->cj2[g];
-      double ry = -mm * V[o + 3] - jc * (da5[g] * da4[g]);
-      double rz = -mm * V[o + 4] + jc * (da5[g] * da3[g]);
-      double xy = fabs(ry) * s->rscale[o + 3], xz = fabs(rz) * s->rscale[o + 4];
-      if (!(xy <= rn)) rn = xy;
-      if (!(xz <= rn)) rn = xz;
-    }
-    if (s->exact_test) {
-      /* gdi_sim_exact_test: both tests, and what the bound would have decided, up to the
-         exact test's own round-off: 64 u of the magnitudes its differences cancel (a few
-         roundings each), along V (all rows' weights) */
-      const double ru = 64.0 * (0.5 * DBL_EPSILON);
-      const double ro = ru * (ak0 * (fabs(hl) + dp + 2.0 * fabs(e0) + s->ste_d1 * dth) +
-                              cmo * (2.0 * fabs(ed0) + s->ste_d1 * (c1 * fabs(da5[0]) + dth * spin)) +
-                              fabs(lam * da5[0])) * s->vnorm_all;
-      s->test_counts[0]++;
-      if (rb <= s->tolF) s->test_counts[1]++;
-      if (rb <= s->tolF && !(rn <= s->tolF + ro)) s->test_counts[2]++;
-      if (!(rn <= rb + ro)) s->test_counts[3]++;
-    }
-    s->st.stats.newton_iterations++;
-    if (rn <= s->tolF) return GD_OK;
+    const fast_rem fr = {k0,  e0,  ed0, kth, hl, hpl, lam, onl, c1, c2, {da3[0], da3[1]},
+                         {da4[0], da4[1]}, {da5[0], da5[1]}, vda, vx1n};
+    if (fast_accept(s, jl, &fr, me)) return GD_OK;
   }
 
   /* further corrections (rare): apart, so that nothing of theirs stays live through the
      fast path above (on the baseline path the step is bound by its stores, and spills are
      stores) */
-  step_ctx sc;
-  sc.c1 = c1;
-  sc.c2 = c2;
-  sc.T2 = T2;
-  sc.jl = jl;
-  sc.tc = tc;
-  for (int g = 0; g < 2; g++) {
-    sc.gb[g][0] = B0[g];
-    sc.gb[g][1] = B1[g];
-  }
-  for (int k = 0; k < NP; k++) {
+  step_ctx sc = {c1, c2, T2, jl, tc, {{B0[0], B1[0]}, {B0[1], B1[1]}}, {0}, {0}, {0}};
+  for (int k = 0; k < GD_NDOF / 2; k++) {
     st2(sc.bq + 2 * k, BQ[k]);
     st2(sc.bv + 2 * k, BV[k]);
     st2(sc.ap + 2 * k, AP[k]);
