@@ -7,6 +7,43 @@
 
 #include "forces.h"
 
+void gdi_forces_init(gd_sim *s, const gd_case *c, const gd_geometry *g,
+                     const gd_model_matrices *mat) {
+  memcpy(s->M, mat->mass, sizeof s->M);
+  memcpy(s->C, mat->damping, sizeof s->C);
+  memcpy(s->K, mat->stiffness, sizeof s->K);
+  memcpy(s->V, mat->mesh_vector, sizeof s->V);
+  memset(s->F0, 0, sizeof s->F0);
+  s->F0[GD_DOF_Z1] = -mat->mass[GD_DOF_Z1] * c->environment.gravity;
+  s->F0[GD_DOF_Z2] = -mat->mass[GD_DOF_Z2] * c->environment.gravity;
+  s->kfac = mat->mesh_stiffness_normal_factor;
+  s->cm = mat->mesh_damping;
+  s->b = mat->half_backlash;
+  s->law.T_low = mat->load_torque0;
+  s->law.T_high = (1.0 + c->load.torque_step_ratio) * s->law.T_low;
+  /* rigid rolling: w2 = -w1 z1/z2, so that rb1 w1 + rb2 w2 = 0 (its part of p is never formed) */
+  s->w[0] = g->gear[0].initial_speed;
+  s->w[1] = -s->w[0] * (double)g->gear[0].teeth / (double)g->gear[1].teeth;
+  s->rb[0] = g->gear[0].base_radius;
+  s->rb[1] = g->gear[1].base_radius;
+  s->J[0] = mat->mass[GD_DOF_THX1];
+  s->J[1] = mat->mass[GD_DOF_THX2];
+  s->Tm = c->drive.mean_torque;
+  s->Tf = c->drive.floating_torque;
+  s->om = c->drive.frequency;
+  s->e_m = c->mesh.ste_mean;
+  s->e_r = c->mesh.ste_amplitude;
+  s->ord = (double)c->mesh.ste_order;
+
+  /* the load law's thresholds on |thx2'| */
+  s->law.sigma2 = s->w[1] < 0.0 ? -1.0 : 1.0;
+  s->law.thr_up = c->load.speed_limit_ratio * fabs(s->w[1]);
+  s->law.thr_down = (c->load.speed_limit_ratio - c->load.hysteresis_ratio) * fabs(s->w[1]);
+
+  s->ste_d1 = fabs(s->e_r) * s->ord;
+  s->ste_d2 = fabs(s->e_r) * s->ord * s->ord;
+}
+
 void gdi_mesh_at(const gd_sim *s, double t, const double *q, const double *v, mesh_eval *me) {
   time_ctx c;
   ctx_make(s, NULL, t, grid_index(s, t), q[GD_DOF_THX1], &c);

@@ -278,6 +278,12 @@ static inline double rnorm(const gd_sim *restrict s, const double *restrict r) {
 
 /* ---------------------------------------------------------------- forces.c */
 
+/* the constants of the equations of motion from the case, its geometry and the model's
+   matrices: M, C, K, V, F0, the mesh's factor, damping and half backlash, the rigid rolling,
+   the drive torque, the STE, the load law */
+void gdi_forces_init(gd_sim *s, const gd_case *c, const gd_geometry *g,
+                     const gd_model_matrices *mat);
+
 /* the mesh at any instant (off the hot path; no phase cache is touched) */
 void gdi_mesh_at(const gd_sim *s, double t, const double *q, const double *v, mesh_eval *me);
 

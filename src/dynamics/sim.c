@@ -122,6 +122,32 @@ int gd_sim_reset(gd_sim *s, gd_error *err) {
   return GD_OK;
 }
 
+/* the Newmark step's constants: residual and displacement weights, V without the tilt rows
+   and the tilt rows' V per gear, the Jacobian levels of the dyadic sub-step sizes, the norms
+   of V for the acceptance bound */
+static void step_constants_init(gd_sim *s) {
+  for (int i = 0; i < GD_NDOF; i++) {
+    int gear = i / 6, rot = (i % 6) >= 3;
+    s->rscale[i] = rot ? 1.0 / s->rb[gear] : 1.0;
+    s->qscale[i] = rot ? s->rb[gear] : 1.0;
+  }
+  for (int i = 0; i < GD_NDOF; i++) s->Vd[i] = (i % 6 == 3 || i % 6 == 4) ? 0.0 : s->V[i];
+  for (int gi = 0; gi < 2; gi++) {
+    s->vy2[gi] = s->V[6 * gi + 3];
+    s->vz2[gi] = s->V[6 * gi + 4];
+  }
+  /* inverse Jacobian diagonals of the dyadic sub-step sizes */
+  for (int L = 0; L <= s->maxh; L++) {
+    gdi_level_fill(s, s->dt / (double)(1LL << L), &s->lev[L]);
+  }
+  s->vnorm_plain = 0.0;
+  for (int i = 0; i < GD_NDOF; i++) {
+    int tilt = i % 6 == 3 || i % 6 == 4;
+    if (!tilt) s->vnorm_plain = fmax(s->vnorm_plain, fabs(s->V[i]) * s->rscale[i]);
+    s->vnorm_all = fmax(s->vnorm_all, fabs(s->V[i]) * s->rscale[i]);
+  }
+}
+
 gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   if (!m) {
     gdi_fail(err, GD_EINVAL, "gd_sim_create: model is NULL");
@@ -147,32 +173,7 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   gd_model_matrices mat;
   gd_model_get_matrices(m, &mat);
 
-  /* constants of the equations of motion */
-  memcpy(s->M, mat.mass, sizeof s->M);
-  memcpy(s->C, mat.damping, sizeof s->C);
-  memcpy(s->K, mat.stiffness, sizeof s->K);
-  memcpy(s->V, mat.mesh_vector, sizeof s->V);
-  memset(s->F0, 0, sizeof s->F0);
-  s->F0[GD_DOF_Z1] = -mat.mass[GD_DOF_Z1] * c->environment.gravity;
-  s->F0[GD_DOF_Z2] = -mat.mass[GD_DOF_Z2] * c->environment.gravity;
-  s->kfac = mat.mesh_stiffness_normal_factor;
-  s->cm = mat.mesh_damping;
-  s->b = mat.half_backlash;
-  s->law.T_low = mat.load_torque0;
-  s->law.T_high = (1.0 + c->load.torque_step_ratio) * s->law.T_low;
-  /* rigid rolling: w2 = -w1 z1/z2, so that rb1 w1 + rb2 w2 = 0 (its part of p is never formed) */
-  s->w[0] = g->gear[0].initial_speed;
-  s->w[1] = -s->w[0] * (double)g->gear[0].teeth / (double)g->gear[1].teeth;
-  s->rb[0] = g->gear[0].base_radius;
-  s->rb[1] = g->gear[1].base_radius;
-  s->J[0] = mat.mass[GD_DOF_THX1];
-  s->J[1] = mat.mass[GD_DOF_THX2];
-  s->Tm = c->drive.mean_torque;
-  s->Tf = c->drive.floating_torque;
-  s->om = c->drive.frequency;
-  s->e_m = c->mesh.ste_mean;
-  s->e_r = c->mesh.ste_amplitude;
-  s->ord = (double)c->mesh.ste_order;
+  gdi_forces_init(s, c, g, &mat);
   s->dt = c->solver.dt;
   s->idt = 1.0 / s->dt;
   s->maxh = c->solver.max_halvings < 0 ? 0 : (c->solver.max_halvings > 30 ? 30 : c->solver.max_halvings);
@@ -182,11 +183,6 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   s->KU = 1LL << s->maxh;
   s->hmin = s->dt / (double)s->KU;
   s->iM2 = 1.0 / s->M[GD_DOF_THX2];
-
-  /* the load law's thresholds on |thx2'| */
-  s->law.sigma2 = s->w[1] < 0.0 ? -1.0 : 1.0;
-  s->law.thr_up = c->load.speed_limit_ratio * fabs(s->w[1]);
-  s->law.thr_down = (c->load.speed_limit_ratio - c->load.hysteresis_ratio) * fabs(s->w[1]);
 
   /* tolerances: force relative to the static mesh force; displacement at 1e-5 of the static
      mesh deflection (about 6e-13 m for the paper), never below 1e-15 m */
@@ -201,28 +197,7 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   /* the difference form of the residual omits only round-off of the full one (a few ulp of
      its largest term, below 1e-13 of the force scale); it may decide down to 1e-12 */
   s->diff_ok = tol >= 1e-12;
-  for (int i = 0; i < GD_NDOF; i++) {
-    int gear = i / 6, rot = (i % 6) >= 3;
-    s->rscale[i] = rot ? 1.0 / s->rb[gear] : 1.0;
-    s->qscale[i] = rot ? s->rb[gear] : 1.0;
-  }
-  for (int i = 0; i < GD_NDOF; i++) s->Vd[i] = (i % 6 == 3 || i % 6 == 4) ? 0.0 : s->V[i];
-  for (int gi = 0; gi < 2; gi++) {
-    s->vy2[gi] = s->V[6 * gi + 3];
-    s->vz2[gi] = s->V[6 * gi + 4];
-  }
-  /* inverse Jacobian diagonals of the dyadic sub-step sizes */
-  for (int L = 0; L <= s->maxh; L++) {
-    gdi_level_fill(s, s->dt / (double)(1LL << L), &s->lev[L]);
-  }
-  s->vnorm_plain = 0.0;
-  for (int i = 0; i < GD_NDOF; i++) {
-    int tilt = i % 6 == 3 || i % 6 == 4;
-    if (!tilt) s->vnorm_plain = fmax(s->vnorm_plain, fabs(s->V[i]) * s->rscale[i]);
-    s->vnorm_all = fmax(s->vnorm_all, fabs(s->V[i]) * s->rscale[i]);
-  }
-  s->ste_d1 = fabs(s->e_r) * s->ord;
-  s->ste_d2 = fabs(s->e_r) * s->ord * s->ord;
+  step_constants_init(s);
   if (gdi_table_build(s, g->mesh_angle_period) != GD_OK) {
     gd_sim_free(s);
     gdi_fail(err, GD_ENOMEM, "gd_sim_create: out of memory");
