@@ -61,8 +61,8 @@ typedef struct sim_dyn {
   double h_prev;           /* s, length of that sub-step; 0: no predictor history */
   double ste_ref;          /* rad, ord phi1 of the STE slow-phase reference */
   double ste_rs, ste_rc;   /* its sine and cosine; ste_rc = 0 and ste_rs = 0: not set */
-  int contact;             /* contact flag: +1, 0, -1 (b > 0 only) */
-  int load_high;           /* controller level */
+  int contact;             /* a contact_side (forces.h): +1, 0, -1 (b > 0 only) */
+  int load_high;           /* the load law's level: 1 at T_high */
   int sliding;             /* > 0 while the literal law slides on its threshold: switch at
                               sub-step ends; counts down the steps left without a switch */
   int ste_set;             /* the STE reference is valid */
