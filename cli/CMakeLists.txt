@@ -1,7 +1,11 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # the geardyn program: parses arguments and calls the public API only
-file(GLOB GD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c)
+# the commands, and in report/ the report's loading, figures and pages
+file(GLOB GD_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.c
+     ${CMAKE_CURRENT_SOURCE_DIR}/report/*.c)
 add_executable(geardyn_cli ${GD_CLI_SOURCES})
+target_include_directories(geardyn_cli PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+                           ${CMAKE_CURRENT_SOURCE_DIR}/report)
 set_target_properties(geardyn_cli PROPERTIES OUTPUT_NAME geardyn
                       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_options(geardyn_cli PRIVATE ${GD_WARNING_FLAGS})

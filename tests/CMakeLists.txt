@@ -23,9 +23,9 @@ if(GD_BUILD_CLI)
   endforeach()
 endif()
 
-# the report's trajectory decimation lives in cli/plot.c, which draws through PLplot
+# the report's decimation and other pure figure helpers (cli/report/decimate.c), tested
+# without PLplot
 if(TARGET test_plot_decimate)
-  target_sources(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli/plot.c)
-  target_include_directories(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli)
-  target_link_libraries(test_plot_decimate PRIVATE PkgConfig::PLPLOT PkgConfig::CJSON)
+  target_sources(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli/report/decimate.c)
+  target_include_directories(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli/report)
 endif()

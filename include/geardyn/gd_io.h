@@ -53,6 +53,26 @@ GD_API int gd_series_read_columns(const char *outdir, const char *which, const i
 /// Load OUTDIR/case.yaml into c (over the defaults).
 GD_API int gd_outdir_case(const char *outdir, gd_case *c, gd_error *err);
 
+/* File-system helpers of the library, for programs that write beside an OUTDIR (the report's
+ * pages and figures): the same calls gd_run uses for its own directories. */
+
+/// True if path names a directory (a symbolic link to one included).
+GD_API bool gd_fs_is_dir(const char *path);
+
+/// mkdir -p path: create it and its missing parents (mode 0777 less the umask); an existing
+/// directory is fine. GD_EOUTDIR naming path if one cannot be created, GD_EIO if the system
+/// failed (a full disk), GD_EINVAL if path is too long; on a refused mkdir errno is left as
+/// mkdir(2) set it (ENOTDIR, EACCES, ...), for a caller's own wording. Nullable: err.
+GD_API int gd_fs_make_dirs(const char *path, gd_error *err);
+
+/// rm -r path: remove a file or a directory tree, without following symbolic links; nothing
+/// to do if path does not exist. GD_EIO naming path if something stayed. Nullable: err.
+GD_API int gd_fs_remove_tree(const char *path, gd_error *err);
+
+/// Read the whole file path into a malloc'd buffer with a NUL after its len bytes (free it;
+/// len nullable). GD_EIO (naming path and the system's reason), GD_ENOMEM. Nullable: err.
+GD_API int gd_fs_read_file(const char *path, char **data, size_t *len, gd_error *err);
+
 #ifdef __cplusplus
 }
 #endif

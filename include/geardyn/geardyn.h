@@ -14,5 +14,7 @@
 #include "gd_run.h"
 #include "gd_analysis.h"
 #include "gd_sweep.h"
+#include "gd_summary.h"
+#include "gd_sweep_table.h"
 
 #endif

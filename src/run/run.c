@@ -14,6 +14,7 @@
 
 #include "fsutil.h"
 #include "run_stats.h"
+#include "summary.h"
 
 /* ---- checkpoint file ---- */
 
@@ -75,21 +76,6 @@ static double now_s(void) {
   return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-/* the case as JSON, through gd_case_write_json; NULL if it cannot be produced */
-static cJSON *case_json(const gd_case *c, gd_error *err) {
-  char *buf = NULL;
-  size_t len = 0;
-  FILE *f = open_memstream(&buf, &len);
-  if (!f) return NULL;
-  int rc = gd_case_write_json(c, f, err);
-  fclose(f);
-  cJSON *j = rc == GD_OK && buf ? cJSON_Parse(buf) : NULL;
-  free(buf);
-  /* the file it came from is not a case value (and differs between run and resume) */
-  if (j) cJSON_DeleteItemFromObjectCaseSensitive(j, "source");
-  return j;
-}
-
 /* the case as YAML text into a malloc'd string */
 static int case_yaml(const gd_case *c, char **text, size_t *len, gd_error *err) {
   *text = NULL;
@@ -104,99 +90,59 @@ static int case_yaml(const gd_case *c, char **text, size_t *len, gd_error *err) 
   return rc;
 }
 
-/* a number, printed with the fewest digits that read back to the same double (cJSON's own
-   printer can lose the last bit); null when undefined (no samples in the window) */
-static void add_num(cJSON *o, const char *key, double v) {
-  if (!isfinite(v)) {
-    cJSON_AddNullToObject(o, key);
-    return;
-  }
-  char buf[40];
-  gdi_fmt_exact(buf, sizeof buf, v);
-  cJSON_AddRawToObject(o, key, buf);
-}
-
-/* summary.json (SPEC.md §5) */
+/* summary.json (gd_summary.h): the accumulator's results as a gd_summary, written by
+   gdi_summary_write */
 static int write_summary(const char *path, const gd_case *c, const gd_model *model,
                          const gdi_stats *acc, const gd_sim_stats *st, const char *status,
                          const char *message, double t_end, double wall, double period,
                          unsigned long long points, gd_error *err) {
-  cJSON *root = cJSON_CreateObject();
-  if (!root) GD_FAIL(err, GD_ENOMEM, "%s: out of memory", path);
-  cJSON_AddStringToObject(root, "geardyn_version", gd_version_string());
-  cJSON_AddStringToObject(root, "status", status);
-  if (message) {
-    cJSON_AddStringToObject(root, "message", message);
-    add_num(root, "t_stop", t_end);
-  }
-  gd_error jerr = {0};
-  cJSON *cj = case_json(c, &jerr);
-  if (cj) cJSON_AddItemToObject(root, "case", cj);
-  else cJSON_AddNullToObject(root, "case");
-
-  cJSON *run = cJSON_AddObjectToObject(root, "run");
-  add_num(run, "steps", (double)st->steps);
-  add_num(run, "halved_or_located_events", (double)st->events);
-  add_num(run, "simulated_s", t_end);
-  add_num(run, "wall_s", wall);
+  gd_summary s;
+  memset(&s, 0, sizeof s);
+  snprintf(s.geardyn_version, sizeof s.geardyn_version, "%s", gd_version_string());
+  snprintf(s.status, sizeof s.status, "%s", status);
+  snprintf(s.message, sizeof s.message, "%s", message ? message : "");
+  s.t_stop = message ? t_end : GD_NAN;
+  s.run.steps = st->steps;
+  s.run.halved_or_located_events = st->events;
+  s.run.simulated_s = t_end;
+  s.run.wall_s = wall;
   /* the load law's sliding-mode fallback over the whole run (MODEL.md §4) */
-  cJSON *sm = cJSON_AddObjectToObject(run, "sliding_mode");
-  add_num(sm, "switches", (double)st->sliding_switches);
-  add_num(sm, "time_s", st->sliding_time);
-  cJSON_AddBoolToObject(sm, "active", st->sliding_time > 0 || st->sliding_switches > 0);
-
-  cJSON *ss = cJSON_AddObjectToObject(root, "steady_state");
-  add_num(ss, "from_s", acc->from);
-  add_num(ss, "to_s", t_end);
-  cJSON *dofs = cJSON_AddObjectToObject(ss, "dofs");
-  static const char *const dof[GD_NDOF] = {"y1", "z1", "x1", "thy1", "thz1", "thx1",
-                                           "y2", "z2", "x2", "thy2", "thz2", "thx2"};
+  s.run.sliding_mode.switches = st->sliding_switches;
+  s.run.sliding_mode.time_s = st->sliding_time;
+  s.run.sliding_mode.active = st->sliding_time > 0 || st->sliding_switches > 0;
+  s.steady_state.from_s = acc->from;
+  s.steady_state.to_s = t_end;
   for (int i = 0; i < GD_NDOF; i++) {
-    cJSON *d = cJSON_AddObjectToObject(dofs, dof[i]);
-    add_num(d, "disp_min", acc->disp_min[i]);
-    add_num(d, "disp_max", acc->disp_max[i]);
-    add_num(d, "vel_min", acc->vel_min[i]);
-    add_num(d, "vel_max", acc->vel_max[i]);
+    s.steady_state.dofs[i].disp_min = acc->disp_min[i];
+    s.steady_state.dofs[i].disp_max = acc->disp_max[i];
+    s.steady_state.dofs[i].vel_min = acc->vel_min[i];
+    s.steady_state.dofs[i].vel_max = acc->vel_max[i];
   }
   gd_model_matrices mat;
   gd_model_get_matrices(model, &mat);
   gdi_stats_result r;
   gdi_stats_finish(acc, st, mat.static_mesh_force, &r);
-  cJSON *mesh = cJSON_AddObjectToObject(ss, "mesh");
-  add_num(mesh, "h_min", acc->h_min);
-  add_num(mesh, "h_max", acc->h_max);
-  add_num(mesh, "contact_loss_fraction", r.contact_loss_fraction);
-  add_num(mesh, "single_sided_impacts", (double)r.single_impacts);
-  add_num(mesh, "double_sided_impacts", (double)r.double_impacts);
-  add_num(mesh, "dte_rms", r.dte_rms);
-  add_num(mesh, "dynamic_factor", r.dynamic_factor);
-  cJSON *ds = cJSON_AddObjectToObject(ss, "driven_speed");
-  add_num(ds, "min", acc->speed_min);
-  add_num(ds, "max", acc->speed_max);
-  cJSON *lt = cJSON_AddObjectToObject(ss, "load_torque");
-  add_num(lt, "min", acc->T2_min);
-  add_num(lt, "max", acc->T2_max);
-  add_num(lt, "mean", r.load_mean);
-  add_num(lt, "duty", r.load_duty);
-  add_num(lt, "switches", (double)r.load_switches);
+  s.steady_state.mesh.h_min = acc->h_min;
+  s.steady_state.mesh.h_max = acc->h_max;
+  s.steady_state.mesh.contact_loss_fraction = r.contact_loss_fraction;
+  s.steady_state.mesh.single_sided_impacts = r.single_impacts;
+  s.steady_state.mesh.double_sided_impacts = r.double_impacts;
+  s.steady_state.mesh.dte_rms = r.dte_rms;
+  s.steady_state.mesh.dynamic_factor = r.dynamic_factor;
+  s.steady_state.driven_speed.min = acc->speed_min;
+  s.steady_state.driven_speed.max = acc->speed_max;
+  s.steady_state.load_torque.min = acc->T2_min;
+  s.steady_state.load_torque.max = acc->T2_max;
+  s.steady_state.load_torque.mean = r.load_mean;
+  s.steady_state.load_torque.duty = r.load_duty;
+  s.steady_state.load_torque.switches = r.load_switches;
   /* ... and over the steady window */
-  cJSON *lsm = cJSON_AddObjectToObject(lt, "sliding_mode");
-  add_num(lsm, "switches", (double)r.sliding_switches);
-  add_num(lsm, "time_s", r.sliding_time);
-  cJSON_AddBoolToObject(lsm, "active", r.sliding_time > 0 || r.sliding_switches > 0);
-
-  cJSON *pc = cJSON_AddObjectToObject(root, "poincare");
-  add_num(pc, "points", (double)points);
-  add_num(pc, "period_s", period);
-
-  char *text = cJSON_Print(root);
-  cJSON_Delete(root);
-  if (!text) GD_FAIL(err, GD_ENOMEM, "%s: out of memory", path);
-  size_t len = strlen(text);
-  text[len] = '\n'; /* replace the terminator by a final newline; len + 1 bytes written */
-  int rc = gdi_fs_write_atomic(path, text, len + 1, err);
-  free(text);
-  return rc;
+  s.steady_state.load_torque.sliding_mode.switches = r.sliding_switches;
+  s.steady_state.load_torque.sliding_mode.time_s = r.sliding_time;
+  s.steady_state.load_torque.sliding_mode.active = r.sliding_time > 0 || r.sliding_switches > 0;
+  s.poincare.points = points;
+  s.poincare.period_s = period;
+  return gdi_summary_write(path, c, &s, err);
 }
 
 int gd_run_check_outdir(const gd_run_opts *opts, gd_error *err) {

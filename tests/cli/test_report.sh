@@ -169,6 +169,34 @@ check "-o a file: the file is left as it was" test "$(cat "$work/afile")" = x
 check "a file for an OUTDIR exits 2" test $? -eq 2
 check "a file for an OUTDIR is named as not a directory" grep -q "not a directory" "$work/err10"
 
+# a summary.json edited by hand (a key of gd_summary.h gone) or one of an earlier version
+# without the sliding-mode counters: the first refused naming the key, the second reported
+edited="$work/edited/cobem2023"
+mkdir -p "$work/edited" && cp -r "$run" "$edited" && rm -rf "$edited/figures" "$edited/index.html"
+sed -i 's/"dte_rms":/"dte_rms_renamed":/' "$edited/summary.json"
+"$gd" report "$edited" -o "$work/rep11" > /dev/null 2> "$work/err11"
+check "summary.json without a key exits 2" test $? -eq 2
+check "the missing key is named" grep -q "summary.json: no /steady_state/mesh/dte_rms" "$work/err11"
+check "summary.json without a key: nothing written" test ! -e "$work/rep11"
+cp "$run/summary.json" "$edited/summary.json"
+python3 -c '
+import json, sys
+p = sys.argv[1]
+s = json.load(open(p))
+del s["run"]["sliding_mode"]
+del s["steady_state"]["load_torque"]["sliding_mode"]
+json.dump(s, open(p, "w"), indent=1)' "$edited/summary.json"
+"$gd" report "$edited" -o "$work/rep12" > /dev/null 2> "$work/err12"
+check "summary.json of an earlier version (no sliding_mode) is reported" test $? -eq 0
+check "... with its DTE row" grep -q "DTE rms" "$work/rep12/index.html"
+# a sweep table with a column renamed: refused, the file and the column named
+mkdir -p "$work/badsweep" && cp "$work/res/sweep k/sweep.yaml" "$work/res/sweep k/sweep.csv" \
+  "$work/res/sweep k/poincare.csv" "$work/badsweep/"
+sed -i '1s/dte_rms\[m\]/dte_rms/' "$work/badsweep/sweep.csv"
+"$gd" report "$work/badsweep" > /dev/null 2> "$work/err13"
+check "a sweep.csv with a column renamed exits 2" test $? -eq 2
+check "the column is named" grep -q "sweep.csv:1: column .* must be dte_rms\[m\]" "$work/err13"
+
 # the help lists every option the command takes
 "$gd" help report > "$work/help"
 for opt in -o --output --paper-values SWEEPDIR; do

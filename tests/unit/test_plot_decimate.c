@@ -1,5 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* test_plot_decimate.c: the phase-portrait decimation of cli/plot.c (plot_path_*) */
+/* test_plot_decimate.c: the report's pure figure helpers of cli/report/decimate.c, linked
+   without PLplot: the phase-portrait decimation (plot_path_*), the min/max and max per pixel
+   column of series and spectra, axis ranges and display units */
 #include <math.h>
 #include <stdbool.h>
 #include <stdio.h>
@@ -7,7 +9,7 @@
 #include <string.h>
 
 #include "gd_test.h"
-#include "plot.h"
+#include "decimate.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
@@ -367,7 +369,104 @@ static void test_points(void) {
   plot_path_free(&p);
 }
 
+/* min/max per pixel column: every column's extremes kept in index order, nothing outside
+   the window, at most two points per column */
+static void test_minmax(void) {
+  enum { N = 10000, COLS = 100 };
+  static double x[N], y[N], xo[2 * COLS], yo[2 * COLS];
+  for (size_t i = 0; i < N; i++) {
+    x[i] = 0.001 * (double)i;       /* 0 ... 9.999 */
+    y[i] = sin(37.0 * x[i]) + 0.001 * (double)(i % 7);
+  }
+  y[5003] = 50.0;  /* a one-sample peak */
+  y[7001] = -40.0;
+  size_t m = plot_decimate_minmax(N, x, y, 2.0, 8.0, COLS, xo, yo);
+  GD_CHECK(m > COLS && m <= 2 * COLS);
+  bool inside = true, ordered = true, peak = false, dip = false;
+  for (size_t k = 0; k < m; k++) {
+    inside &= xo[k] >= 2.0 && xo[k] <= 8.0;
+    if (k) ordered &= xo[k] > xo[k - 1];
+    peak |= yo[k] == 50.0;
+    dip |= yo[k] == -40.0;
+  }
+  GD_CHECK(inside && ordered && peak && dip);
+  /* per column the largest and smallest samples of the input */
+  double w = 6.0 / COLS;
+  bool extremes = true;
+  for (size_t c = 0; c < COLS; c++) {
+    double lo = HUGE_VAL, hi = -HUGE_VAL, dlo = HUGE_VAL, dhi = -HUGE_VAL;
+    /* the last column holds its right edge, xmax, too */
+    bool last = c + 1 == COLS;
+    for (size_t i = 0; i < N; i++)
+      if (x[i] >= 2.0 + c * w && (x[i] < 2.0 + (c + 1) * w || (last && x[i] <= 8.0))) {
+        lo = fmin(lo, y[i]);
+        hi = fmax(hi, y[i]);
+      }
+    for (size_t k = 0; k < m; k++)
+      if (xo[k] >= 2.0 + c * w && (xo[k] < 2.0 + (c + 1) * w || (last && xo[k] <= 8.0))) {
+        dlo = fmin(dlo, yo[k]);
+        dhi = fmax(dhi, yo[k]);
+      }
+    if (lo <= hi) extremes &= lo == dlo && hi == dhi;
+  }
+  GD_CHECK(extremes);
+  /* an empty or inverted window, no columns */
+  GD_CHECK_EQ_INT(plot_decimate_minmax(N, x, y, 3.0, 3.0, COLS, xo, yo), 0);
+  GD_CHECK_EQ_INT(plot_decimate_minmax(N, x, y, 0.0, 1.0, 0, xo, yo), 0);
+  GD_CHECK_EQ_INT(plot_decimate_minmax(N, x, y, 20.0, 30.0, COLS, xo, yo), 0);
+  /* one sample per column: each kept once; several in one column: its two extremes */
+  GD_CHECK_EQ_INT(plot_decimate_minmax(5, x, y, 0.0, 0.005, COLS, xo, yo), 5);
+  GD_CHECK_EQ_INT(plot_decimate_minmax(5, x, y, 0.0, 1.0, COLS, xo, yo), 2);
+}
+
+/* the largest value per column of a spectrum: its peaks survive */
+static void test_max(void) {
+  enum { N = 5000, COLS = 50 };
+  static double y[N], xo[COLS], yo[COLS];
+  for (size_t i = 0; i < N; i++) y[i] = -8.0 + 1e-4 * (double)(i % 13);
+  y[1234] = 2.5;
+  y[4321] = 1.5;
+  double dx = 0.5;
+  size_t m = plot_decimate_max(N, dx, y, (double)(N - 1) * dx, COLS, xo, yo);
+  GD_CHECK_EQ_INT(m, COLS);
+  bool p1 = false, p2 = false, ordered = true;
+  for (size_t k = 0; k < m; k++) {
+    p1 |= yo[k] == 2.5 && xo[k] == 1234 * dx;
+    p2 |= yo[k] == 1.5 && xo[k] == 4321 * dx;
+    if (k) ordered &= xo[k] > xo[k - 1];
+  }
+  GD_CHECK(p1 && p2 && ordered);
+}
+
+/* axis ranges and display units */
+static void test_range_unit(void) {
+  double v[5] = {1.0, 3.0, GD_NAN, 2.0, GD_INF}, lo, hi;
+  plot_unit one = {1.0, ""};
+  plot_range(v, 0, 5, one, 0.0, &lo, &hi);
+  GD_CHECK_CLOSE(lo, 0.9, 0, 1e-12);
+  GD_CHECK_CLOSE(hi, 3.1, 0, 1e-12);
+  double c[3] = {2.0, 2.0, 2.0};
+  plot_range(c, 0, 3, one, 0.0, &lo, &hi);
+  GD_CHECK_CLOSE(lo, 1.9, 0, 1e-12);
+  GD_CHECK_CLOSE(hi, 2.1, 0, 1e-12);
+  plot_range(c, 0, 0, one, 0.0, &lo, &hi);  /* nothing: [0, 1] widened */
+  GD_CHECK(lo < 0.0 && hi > 1.0);
+  plot_unit u = plot_unit_for("m", 3e-6);
+  GD_CHECK(u.factor == 1e6 && strcmp(u.label, "µm") == 0);
+  u = plot_unit_for("rad/s", 400.0);
+  GD_CHECK(u.factor == 1.0 && strcmp(u.label, "rad/s") == 0);
+  u = plot_unit_for("N/m", 4e8);
+  GD_CHECK(u.factor == 1e-6 && strcmp(u.label, "N/µm") == 0);
+  u = plot_unit_for("N·m", 1e-3);
+  GD_CHECK(u.factor == 1.0 && strcmp(u.label, "N·m") == 0);
+  u = plot_unit_for("m/s", 0.0);
+  GD_CHECK(u.factor == 1.0);
+}
+
 int main(void) {
+  test_minmax();
+  test_max();
+  test_range_unit();
   test_circle(1);
   test_circle(4);
   test_random_walk();

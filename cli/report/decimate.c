@@ -1,25 +1,12 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* plot.c: PLplot helpers of the report: cairo PNG/SVG figures, unit prefixes, series, legends */
+/* decimate.c: the report's pure figure helpers: units, ranges, series and trajectory decimation */
 #define _POSIX_C_SOURCE 200809L
-#include "plot.h"
+#include "decimate.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <plplot.h>
-
-/* text size relative to PLplot's default, for every label of the report */
-#define TEXT_SCALE 0.62
-
-/* the figure being drawn is the SVG one (only the report's single thread draws) */
-static bool drawing_vector = false;
-
-bool plot_is_vector(void) { return drawing_vector; }
 
 /* ---- units ---- */
 
@@ -51,243 +38,29 @@ plot_unit plot_unit_for(const char *si_unit, double maxabs) {
   return u;
 }
 
-/* ---- figures ---- */
-
-/* the report's palette in cmap0 */
-static void set_palette(void) {
-  static const int rgb[PLOT_NCOLOURS][3] = {
-      [PLOT_WHITE] = {255, 255, 255},    [PLOT_BLACK] = {0, 0, 0},
-      [PLOT_DARKBLUE] = {16, 42, 140},   [PLOT_LIGHTBLUE] = {92, 182, 255},
-      [PLOT_RED] = {200, 30, 30},        [PLOT_GREY] = {110, 110, 110},
-      [PLOT_ORANGE] = {230, 130, 0},     [PLOT_GREEN] = {20, 140, 60},
-      [PLOT_GRID] = {222, 222, 222},     [PLOT_SHADE] = {255, 236, 200},
-      [PLOT_PURPLE] = {130, 50, 160},
-  };
-  plscmap0n(16);
-  for (int i = 0; i < PLOT_NCOLOURS; i++) plscol0a(i, rgb[i][0], rgb[i][1], rgb[i][2], 1.0);
-}
-
-/* draw one figure with device dev into path; 0 or -1 */
-static int draw_one(const char *dev, const char *path, int width, int height, plot_draw_fn draw,
-                    void *ctx, char *msg, size_t msgsz) {
-  char geometry[64];
-  snprintf(geometry, sizeof geometry, "%dx%d", width, height);
-  PLINT strm = 0;
-  plmkstrm(&strm);
-  if (strm < 0) {
-    snprintf(msg, msgsz, "PLplot could not open a new stream");
-    return -1;
+void plot_range(const double *v, size_t i0, size_t i1, plot_unit u, double off, double *lo,
+                double *hi) {
+  double a = HUGE_VAL, b = -HUGE_VAL;
+  for (size_t i = i0; i < i1; i++) {
+    double s = (v[i] - off) * u.factor;
+    if (!isfinite(s)) continue;
+    if (s < a) a = s;
+    if (s > b) b = s;
   }
-  plsdev(dev);
-  plsfnam(path);
-  plsetopt("geometry", geometry);
-  plscolbg(255, 255, 255);
-  set_palette();
-  plinit();
-  pladv(0);
-  /* character height for a 1200-pixel-wide page (PLplot's default reads too large) */
-  plschr(0.0, TEXT_SCALE);
-  plssym(0.0, 1.0);
-  drawing_vector = strcmp(dev, "svgcairo") == 0;
-  draw(ctx);
-  drawing_vector = false;
-  plend1();
-  struct stat st;
-  if (stat(path, &st) != 0 || st.st_size == 0) {
-    snprintf(msg, msgsz, "%s: PLplot (%s) wrote no figure", path, dev);
-    return -1;
+  if (!(a <= b)) {
+    a = 0.0;
+    b = 1.0;
   }
-  return 0;
-}
-
-int plot_figure(const char *base, int width, int height, plot_draw_fn draw, void *ctx, char *msg,
-                size_t msgsz) {
-  static const char *const devs[2] = {"pngcairo", "svgcairo"};
-  static const char *const exts[2] = {"png", "svg"};
-  for (int k = 0; k < 2; k++) {
-    char tmp[2048], final[2048];
-    int n1 = snprintf(final, sizeof final, "%s.%s", base, exts[k]);
-    int n2 = snprintf(tmp, sizeof tmp, "%s.tmp-%ld.%s", base, (long)getpid(), exts[k]);
-    if (n1 < 0 || n2 < 0 || (size_t)n1 >= sizeof final || (size_t)n2 >= sizeof tmp) {
-      snprintf(msg, msgsz, "%s: path too long", base);
-      return -1;
-    }
-    if (draw_one(devs[k], tmp, width, height, draw, ctx, msg, msgsz) != 0) {
-      remove(tmp);
-      return -1;
-    }
-    if (rename(tmp, final) != 0) {
-      snprintf(msg, msgsz, "%s: %s", final, strerror(errno));
-      remove(tmp);
-      return -1;
-    }
+  double span = b - a;
+  if (span <= 1e-12 * (fabs(a) + fabs(b)) || span == 0.0) {
+    /* a constant: show it in the middle of a band of +-5 % (or +-1 if it is zero) */
+    double half = fabs(a) > 0 ? 0.05 * fabs(a) : 1.0;
+    *lo = a - half;
+    *hi = b + half;
+    return;
   }
-  return 0;
-}
-
-/* ---- panels and axes ---- */
-
-void plot_panel(int row, int col, int rows, int cols) {
-  /* page margins in normalised device coordinates: left for the y label, top for the title */
-  const double left = 0.08, right = 0.975, top = 0.905, bottom = 0.075;
-  const double gapx = cols > 1 ? 0.08 : 0.0, gapy = rows > 1 ? 0.06 : 0.0;
-  double w = (right - left - (cols - 1) * gapx) / cols;
-  double h = (top - bottom - (rows - 1) * gapy) / rows;
-  double x0 = left + col * (w + gapx);
-  double y1 = top - row * (h + gapy);
-  plvpor(x0, x0 + w, y1 - h, y1);
-}
-
-void plot_axes_draw(const plot_axes *ax) {
-  double xmin = ax->xmin, xmax = ax->xmax, ymin = ax->ymin, ymax = ax->ymax;
-  if (!(xmax > xmin)) xmax = xmin + 1.0;
-  if (!(ymax > ymin)) ymax = ymin + 1.0;
-  plwind(xmin, xmax, ymin, ymax);
-  /* light grid first, then the black frame with ticks and numbers over it */
-  plcol0(PLOT_GRID);
-  plwidth(0.8);
-  plbox("g", 0.0, 0, "g", 0.0, 0);
-  plcol0(PLOT_BLACK);
-  plwidth(1.0);
-  /* fixed-point numbers with at most 5 digits, never "x10^n" beside the axis */
-  plsxax(5, 0);
-  plsyax(5, 0);
-  plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-  if (ax->xlabel) plmtex("b", 2.8, 0.5, 0.5, ax->xlabel);
-  if (ax->ylabel) plmtex("l", 5.0, 0.5, 0.5, ax->ylabel);
-  if (ax->title) plmtex("t", 0.7, 0.0, 0.0, ax->title);
-}
-
-void plot_page_title(const char *title) {
-  plvpor(0.0, 1.0, 0.0, 1.0);
-  plwind(0.0, 1.0, 0.0, 1.0);
-  plcol0(PLOT_BLACK);
-  plschr(0.0, 1.3 * TEXT_SCALE);
-  plptex(0.5, 0.962, 1.0, 0.0, 0.5, title);
-  plschr(0.0, TEXT_SCALE);
-}
-
-/* ---- series ---- */
-
-enum { CHUNK = 4096 };
-
-void plot_line(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
-               plot_unit uy, double yoff, int colour, double width) {
-  PLFLT bx[CHUNK], by[CHUNK];
-  plcol0(colour);
-  plwidth(width);
-  /* consecutive chunks share their end point so that the line stays unbroken */
-  size_t i = 0;
-  while (i + 1 < n) {
-    size_t m = n - i < CHUNK ? n - i : CHUNK;
-    for (size_t k = 0; k < m; k++) {
-      bx[k] = (x[i + k] - xoff) * ux.factor;
-      by[k] = (y[i + k] - yoff) * uy.factor;
-    }
-    plline((PLINT)m, bx, by);
-    i += m - 1;
-  }
-  plwidth(1.0);
-  plcol0(PLOT_BLACK);
-}
-
-void plot_points(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
-                 plot_unit uy, double yoff, int colour, double size) {
-  PLFLT bx[CHUNK], by[CHUNK];
-  plcol0(colour);
-  plssym(0.0, size);
-  for (size_t i = 0; i < n; i += CHUNK) {
-    size_t m = n - i < CHUNK ? n - i : CHUNK;
-    for (size_t k = 0; k < m; k++) {
-      bx[k] = (x[i + k] - xoff) * ux.factor;
-      by[k] = (y[i + k] - yoff) * uy.factor;
-    }
-    /* a filled circle (Hershey symbol 17 in PLplot's standard set) */
-    plpoin((PLINT)m, bx, by, 17);
-  }
-  plssym(0.0, 1.0);
-  plcol0(PLOT_BLACK);
-}
-
-void plot_stems(size_t n, const double *x, const double *y, double base, int colour,
-                double width) {
-  plcol0(colour);
-  plwidth(width);
-  for (size_t i = 0; i < n; i++) {
-    PLFLT sx[2] = {x[i], x[i]}, sy[2] = {base, y[i]};
-    plline(2, sx, sy);
-  }
-  plwidth(1.0);
-  plcol0(PLOT_BLACK);
-}
-
-void plot_rect(double x0, double x1, double y0, double y1, int colour) {
-  PLFLT rx[4] = {x0, x1, x1, x0}, ry[4] = {y0, y0, y1, y1};
-  plcol0(colour);
-  plfill(4, rx, ry);
-  plcol0(PLOT_BLACK);
-}
-
-void plot_legend(size_t n, const plot_legend_entry *e, int corner) {
-  if (n == 0) return;
-  PLFLT xmin, xmax, ymin, ymax, def, ht;
-  plgvpw(&xmin, &xmax, &ymin, &ymax);
-  plgchr(&def, &ht);
-  (void)def;
-  /* box size from the longest text, in fractions of the window (character height in mm
-     against the viewport's height in mm) */
-  PLFLT vx0, vx1, vy0, vy1;
-  plgvpd(&vx0, &vx1, &vy0, &vy1);
-  PLFLT px0, px1, py0, py1;
-  plgspa(&px0, &px1, &py0, &py1);
-  double vp_h_mm = (vy1 - vy0) * (py1 - py0), vp_w_mm = (vx1 - vx0) * (px1 - px0);
-  double line_f = 1.9 * ht / vp_h_mm;
-  size_t longest = 0;
-  for (size_t i = 0; i < n; i++) {
-    size_t len = strlen(e[i].text);
-    if (len > longest) longest = len;
-  }
-  double char_w_f = 0.62 * ht / vp_w_mm;
-  double box_w = (longest + 7) * char_w_f, box_h = (n + 0.6) * line_f;
-  if (box_w > 0.9) box_w = 0.9;
-  double fx0 = (corner == 1 || corner == 3) ? 0.015 : 0.985 - box_w;
-  double fy1 = (corner <= 1) ? 0.975 : 0.025 + box_h;
-  double dx = xmax - xmin, dy = ymax - ymin;
-  double bx0 = xmin + fx0 * dx, bx1 = bx0 + box_w * dx;
-  double by1 = ymin + fy1 * dy, by0 = by1 - box_h * dy;
-  plot_rect(bx0, bx1, by0, by1, PLOT_WHITE);
-  PLFLT fx[5] = {bx0, bx1, bx1, bx0, bx0}, fy[5] = {by0, by0, by1, by1, by0};
-  plcol0(PLOT_GREY);
-  plline(5, fx, fy);
-  for (size_t i = 0; i < n; i++) {
-    double yc = by1 - (i + 0.8) * line_f * dy;
-    double sx0 = bx0 + 1.0 * char_w_f * dx, sx1 = bx0 + 4.5 * char_w_f * dx;
-    if (e[i].kind == 0) {
-      PLFLT lx[2] = {sx0, sx1}, ly[2] = {yc, yc};
-      plcol0(e[i].colour);
-      plwidth(2.5);
-      plline(2, lx, ly);
-      plwidth(1.0);
-    } else if (e[i].kind == 1) {
-      PLFLT px = 0.5 * (sx0 + sx1), py = yc;
-      plcol0(e[i].colour);
-      plssym(0.0, 1.4);
-      plpoin(1, &px, &py, 17);
-      plssym(0.0, 1.0);
-    } else {
-      plot_rect(sx0, sx1, yc - 0.3 * line_f * dy, yc + 0.3 * line_f * dy, e[i].colour);
-    }
-    plcol0(PLOT_BLACK);
-    plptex(bx0 + 5.5 * char_w_f * dx, yc, 1.0, 0.0, 0.0, e[i].text);
-  }
-  plcol0(PLOT_BLACK);
-}
-
-void plot_note(double fx, double fy, const char *text) {
-  PLFLT xmin, xmax, ymin, ymax;
-  plgvpw(&xmin, &xmax, &ymin, &ymax);
-  plcol0(PLOT_BLACK);
-  plptex(xmin + fx * (xmax - xmin), ymin + fy * (ymax - ymin), 1.0, 0.0, 0.0, text);
+  *lo = a - 0.05 * span;
+  *hi = b + 0.05 * span;
 }
 
 /* ---- data helpers ---- */
@@ -588,38 +361,22 @@ size_t plot_path_points(plot_path *p, size_t n, const double *x, const double *y
   return out;
 }
 
-void plot_runs(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
-               plot_unit uy, double yoff, int colour, double width) {
-  size_t a = 0;
-  while (a < n) {
-    size_t b = a;
-    while (b < n && !isnan(x[b])) b++;
-    if (b - a >= 2) plot_line(b - a, x + a, ux, xoff, y + a, uy, yoff, colour, width);
-    a = b + 1;
+size_t plot_decimate_max(size_t n, double dx, const double *y, double xmax, size_t columns,
+                         double *xo, double *yo) {
+  size_t out = 0, i = 0;
+  double w = xmax / (double)columns;
+  for (size_t c = 0; c < columns && i < n; c++) {
+    double edge = (double)(c + 1) * w, best = -INFINITY, bx = 0;
+    for (; i < n && (double)i * dx < edge; i++) {
+      if (y[i] > best) {
+        best = y[i];
+        bx = (double)i * dx;
+      }
+    }
+    if (best > -(double)INFINITY) {
+      xo[out] = bx;
+      yo[out++] = best;
+    }
   }
-}
-
-void plot_range(const double *v, size_t i0, size_t i1, plot_unit u, double off, double *lo,
-                double *hi) {
-  double a = HUGE_VAL, b = -HUGE_VAL;
-  for (size_t i = i0; i < i1; i++) {
-    double s = (v[i] - off) * u.factor;
-    if (!isfinite(s)) continue;
-    if (s < a) a = s;
-    if (s > b) b = s;
-  }
-  if (!(a <= b)) {
-    a = 0.0;
-    b = 1.0;
-  }
-  double span = b - a;
-  if (span <= 1e-12 * (fabs(a) + fabs(b)) || span == 0.0) {
-    /* a constant: show it in the middle of a band of +-5 % (or +-1 if it is zero) */
-    double half = fabs(a) > 0 ? 0.05 * fabs(a) : 1.0;
-    *lo = a - half;
-    *hi = b + half;
-    return;
-  }
-  *lo = a - 0.05 * span;
-  *hi = b + 0.05 * span;
+  return out;
 }

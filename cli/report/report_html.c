@@ -9,10 +9,8 @@
 #include <time.h>
 #include <unistd.h>
 
-#include <geardyn/geardyn.h>
-
-#include "plot.h"
-#include "report_links.h"
+#include "decimate.h"
+#include "report.h"
 
 /* ---- JSON lookups ---- */
 
@@ -53,19 +51,27 @@ const cJSON *report_json_pointer(const cJSON *root, const char *ptr) {
   return node;
 }
 
-const cJSON *report_lookup(const report_case *rc, const char *key) {
+/* a number of the summary as a JSON value: null where it is undefined (NaN) */
+static cJSON *summary_value(const gd_summary *s, const char *ptr) {
+  double v;
+  if (gd_summary_number(s, ptr, &v) != GD_OK) return NULL;
+  return isfinite(v) ? cJSON_CreateNumber(v) : cJSON_CreateNull();
+}
+
+cJSON *report_value(const report_case *rc, const char *key) {
   if (!key) return NULL;
   const char *hash = strchr(key, '#');
-  if (!hash) return report_json_pointer(rc->summary, key);
+  if (!hash) return summary_value(&rc->summary, key);
   size_t len = (size_t)(hash - key);
   const char *ptr = hash + 1;
   if (len == strlen("summary.json") && strncmp(key, "summary.json", len) == 0)
-    return report_json_pointer(rc->summary, ptr);
+    return summary_value(&rc->summary, ptr);
+  const cJSON *v = NULL;
   if (len == strlen("analysis.json") && strncmp(key, "analysis.json", len) == 0)
-    return report_json_pointer(rc->analysis, ptr);
-  if (len == strlen("report") && strncmp(key, "report", len) == 0)
-    return report_json_pointer(rc->derived, ptr);
-  return NULL;
+    v = report_json_pointer(rc->analysis, ptr);
+  else if (len == strlen("report") && strncmp(key, "report", len) == 0)
+    v = report_json_pointer(rc->derived, ptr);
+  return v ? cJSON_Duplicate(v, true) : NULL;
 }
 
 /* ---- output helpers ---- */
@@ -137,16 +143,19 @@ static double num(const cJSON *root, const char *ptr) {
   return cJSON_IsNumber(n) ? n->valuedouble : (double)NAN;
 }
 
-/* one summary-table row from up to two numbers */
-static void row_values(FILE *f, const char *label, const cJSON *root, const char *p1,
-                       const char *p2, const char *si) {
-  double v[2] = {num(root, p1), p2 ? num(root, p2) : (double)NAN};
+/* one summary-table row of one value (b NAN: none) or of two, a … b; none if both are NaN */
+static void row_pair(FILE *f, const char *label, double a, double b, bool two, const char *si) {
+  double v[2] = {a, two ? b : (double)NAN};
   if (!isfinite(v[0]) && !isfinite(v[1])) return;
   char buf[256];
-  fmt_values(buf, sizeof buf, v, p2 ? 2 : 1, si);
+  fmt_values(buf, sizeof buf, v, two ? 2 : 1, si);
   fputs("<tr><th>", f);
   fputs(label, f); /* labels are fixed markup of this file */
   fprintf(f, "</th><td>%s</td></tr>\n", buf);
+}
+
+static void row_one(FILE *f, const char *label, double v, const char *si) {
+  row_pair(f, label, v, NAN, false, si);
 }
 
 static void row_text(FILE *f, const char *label, const char *text) {
@@ -178,58 +187,59 @@ static const char css[] =
     "nav a{margin-right:14px}\n"
     "@media (max-width:1000px){.case{flex-direction:column}.side{position:static;flex:auto}}\n";
 
-/* the summary table of one case */
-static void summary_table(FILE *f, const report_case *rc) {
-  const cJSON *s = rc->summary;
-  fputs("<h3>Summary (summary.json)</h3>\n<table>\n", f);
-  const cJSON *st = cJSON_GetObjectItemCaseSensitive(s, "status");
-  row_text(f, "status", cJSON_IsString(st) ? st->valuestring : "unknown");
-  row_values(f, "simulated", s, "/run/simulated_s", NULL, "s");
-  row_values(f, "steps", s, "/run/steps", NULL, "");
-  row_values(f, "wall time", s, "/run/wall_s", NULL, "s");
-  row_values(f, "steady state", s, "/steady_state/from_s", "/steady_state/to_s", "s");
-  static const char *const dofs[4] = {"y1", "z1", "y2", "z2"};
+/* the summary.json rows of the summary table */
+static void summary_rows(FILE *f, const gd_summary *s) {
+  row_text(f, "status", s->status);
+  row_one(f, "simulated", s->run.simulated_s, "s");
+  row_one(f, "steps", (double)s->run.steps, "");
+  row_one(f, "wall time", s->run.wall_s, "s");
+  row_pair(f, "steady state", s->steady_state.from_s, s->steady_state.to_s, true, "s");
+  /* the translations of both gears (y, z of gear 1 and gear 2) */
+  static const int dofs[4] = {GD_DOF_Y1, GD_DOF_Z1, GD_DOF_Y2, GD_DOF_Z2};
   for (int k = 0; k < 4; k++) {
-    char p1[96], p2[96], label[96];
-    snprintf(p1, sizeof p1, "/steady_state/dofs/%s/disp_min", dofs[k]);
-    snprintf(p2, sizeof p2, "/steady_state/dofs/%s/disp_max", dofs[k]);
-    snprintf(label, sizeof label, "%c<sub>%c</sub> range", dofs[k][0], dofs[k][1]);
-    row_values(f, label, s, p1, p2, "m");
-    snprintf(p1, sizeof p1, "/steady_state/dofs/%s/vel_min", dofs[k]);
-    snprintf(p2, sizeof p2, "/steady_state/dofs/%s/vel_max", dofs[k]);
-    snprintf(label, sizeof label, "d%c<sub>%c</sub>/dt range", dofs[k][0], dofs[k][1]);
-    row_values(f, label, s, p1, p2, "m/s");
+    const char *name = gd_summary_dof_name(dofs[k]);
+    const gd_summary_dof *d = &s->steady_state.dofs[dofs[k]];
+    char label[96];
+    snprintf(label, sizeof label, "%c<sub>%c</sub> range", name[0], name[1]);
+    row_pair(f, label, d->disp_min, d->disp_max, true, "m");
+    snprintf(label, sizeof label, "d%c<sub>%c</sub>/dt range", name[0], name[1]);
+    row_pair(f, label, d->vel_min, d->vel_max, true, "m/s");
   }
-  row_values(f, "h[p] range", s, "/steady_state/mesh/h_min", "/steady_state/mesh/h_max", "m");
-  double clf = num(s, "/steady_state/mesh/contact_loss_fraction");
-  if (isfinite(clf)) {
+  const gd_summary_mesh *m = &s->steady_state.mesh;
+  row_pair(f, "h[p] range", m->h_min, m->h_max, true, "m");
+  if (isfinite(m->contact_loss_fraction)) {
     char b[64];
-    snprintf(b, sizeof b, "%.4g %% of the steady state", 100.0 * clf);
+    snprintf(b, sizeof b, "%.4g %% of the steady state", 100.0 * m->contact_loss_fraction);
     row_text(f, "contact loss", b);
   }
-  row_values(f, "single-sided impacts", s, "/steady_state/mesh/single_sided_impacts", NULL, "");
-  row_values(f, "double-sided impacts", s, "/steady_state/mesh/double_sided_impacts", NULL, "");
-  row_values(f, "DTE rms", s, "/steady_state/mesh/dte_rms", NULL, "m");
-  row_values(f, "dynamic factor", s, "/steady_state/mesh/dynamic_factor", NULL, "");
-  row_values(f, "driven speed |dθ<sub>x2</sub>/dt|", s, "/steady_state/driven_speed/min",
-             "/steady_state/driven_speed/max", "rad/s");
-  row_values(f, "load torque T<sub>2</sub> min … max", s, "/steady_state/load_torque/min",
-             "/steady_state/load_torque/max", "N·m");
-  row_values(f, "load torque mean", s, "/steady_state/load_torque/mean", NULL, "N·m");
-  double duty = num(s, "/steady_state/load_torque/duty");
-  if (isfinite(duty)) {
+  row_one(f, "single-sided impacts", (double)m->single_sided_impacts, "");
+  row_one(f, "double-sided impacts", (double)m->double_sided_impacts, "");
+  row_one(f, "DTE rms", m->dte_rms, "m");
+  row_one(f, "dynamic factor", m->dynamic_factor, "");
+  row_pair(f, "driven speed |dθ<sub>x2</sub>/dt|", s->steady_state.driven_speed.min,
+           s->steady_state.driven_speed.max, true, "rad/s");
+  const gd_summary_load *lt = &s->steady_state.load_torque;
+  row_pair(f, "load torque T<sub>2</sub> min … max", lt->min, lt->max, true, "N·m");
+  row_one(f, "load torque mean", lt->mean, "N·m");
+  if (isfinite(lt->duty)) {
     char b[64];
-    snprintf(b, sizeof b, "%.4g %% of the time raised", 100.0 * duty);
+    snprintf(b, sizeof b, "%.4g %% of the time raised", 100.0 * lt->duty);
     row_text(f, "load torque duty", b);
   }
-  row_values(f, "load switches", s, "/steady_state/load_torque/switches", NULL, "");
-  row_values(f, "Poincaré points", s, "/poincare/points", NULL, "");
+  row_one(f, "load switches", (double)lt->switches, "");
+  row_one(f, "Poincaré points", (double)s->poincare.points, "");
+}
+
+/* the summary table of one case */
+static void summary_table(FILE *f, const report_case *rc) {
+  fputs("<h3>Summary (summary.json)</h3>\n<table>\n", f);
+  summary_rows(f, &rc->summary);
   /* the analysis, when geardyn analyze has run */
   const cJSON *a = rc->analysis;
   if (a) {
     const cJSON *reg = cJSON_GetObjectItemCaseSensitive(a, "regime");
     if (cJSON_IsString(reg)) row_text(f, "regime (analysis)", reg->valuestring);
-    row_values(f, "0-1 test K", a, "/zero_one_test/K", NULL, "");
+    row_one(f, "0-1 test K", num(a, "/zero_one_test/K"), "");
     double lam = num(a, "/lyapunov/largest"), unc = num(a, "/lyapunov/uncertainty");
     if (isfinite(lam)) {
       char b[240], l1[96], l2[96];
@@ -271,25 +281,24 @@ static void fmt_paper(char *buf, size_t sz, const cJSON *v, const char *si) {
 static void fmt_ours(char *buf, size_t sz, const report_case *rc, const cJSON *key,
                      const char *si) {
   if (cJSON_IsString(key)) {
-    const cJSON *v = report_lookup(rc, key->valuestring);
-    if (!v) {
-      snprintf(buf, sz, "not available");
-      return;
-    }
-    fmt_paper(buf, sz, v, si);
+    cJSON *v = report_value(rc, key->valuestring);
+    if (v) fmt_paper(buf, sz, v, si);
+    else snprintf(buf, sz, "not available");
+    cJSON_Delete(v);
     return;
   }
+  snprintf(buf, sz, "not available");
   if (cJSON_IsArray(key) && cJSON_GetArraySize(key) == 2) {
     const cJSON *k0 = cJSON_GetArrayItem(key, 0), *k1 = cJSON_GetArrayItem(key, 1);
-    const cJSON *a = cJSON_IsString(k0) ? report_lookup(rc, k0->valuestring) : NULL;
-    const cJSON *b = cJSON_IsString(k1) ? report_lookup(rc, k1->valuestring) : NULL;
+    cJSON *a = cJSON_IsString(k0) ? report_value(rc, k0->valuestring) : NULL;
+    cJSON *b = cJSON_IsString(k1) ? report_value(rc, k1->valuestring) : NULL;
     if (cJSON_IsNumber(a) && cJSON_IsNumber(b)) {
       double x[2] = {a->valuedouble, b->valuedouble};
       fmt_values(buf, sz, x, 2, si);
-      return;
     }
+    cJSON_Delete(a);
+    cJSON_Delete(b);
   }
-  snprintf(buf, sz, "not available");
 }
 
 /* the "paper vs geardyn" table of one case */
@@ -333,9 +342,8 @@ static void paper_table(FILE *f, const report_case *rc, const char *source) {
   fputs("</div>\n", f);
 }
 
-/* the whole page into f, with links to nlinks other pages (the sweeps reported with it) */
-static void page(FILE *f, const report_case *cases, int n, const char *paper_source,
-                 const report_link *links, int nlinks) {
+/* the page's head, title line and navigation */
+static void page_head(FILE *f, const report_case *cases, int n, int nlinks) {
   char date[64] = "";
   time_t now = time(NULL);
   struct tm tmv;
@@ -359,71 +367,77 @@ static void page(FILE *f, const report_case *cases, int n, const char *paper_sou
   }
   if (nlinks > 0) fputs("<a href=\"#sweeps\">sweeps</a>", f);
   fputs("</nav>\n", f);
-  /* the pages of the sweeps reported together with these cases */
-  if (nlinks > 0) {
-    fputs("<h2 id=\"sweeps\">Parameter sweeps</h2>\n<ul>\n", f);
-    for (int k = 0; k < nlinks; k++) {
-      fputs("<li><a href=\"", f);
-      report_html_text(f, links[k].href);
-      fputs("\">", f);
-      report_html_text(f, links[k].name);
-      fputs("</a>: bifurcation diagram and regime map (output directory <code>", f);
-      report_html_text(f, links[k].dir);
-      fputs("</code>)</li>\n", f);
+}
+
+/* the pages of the sweeps reported together with these cases */
+static void sweep_links(FILE *f, const report_link *links, int nlinks) {
+  if (nlinks == 0) return;
+  fputs("<h2 id=\"sweeps\">Parameter sweeps</h2>\n<ul>\n", f);
+  for (int k = 0; k < nlinks; k++) {
+    fputs("<li><a href=\"", f);
+    report_html_text(f, links[k].href);
+    fputs("\">", f);
+    report_html_text(f, links[k].name);
+    fputs("</a>: bifurcation diagram and regime map (output directory <code>", f);
+    report_html_text(f, links[k].dir);
+    fputs("</code>)</li>\n", f);
+  }
+  fputs("</ul>\n", f);
+}
+
+/* one case's section: paper values, summary, notes and figures */
+static void case_section(FILE *f, const report_case *rc, const char *paper_source) {
+  fputs("<h2 id=\"", f);
+  report_html_text(f, rc->name);
+  fputs("\">", f);
+  report_html_text(f, rc->name);
+  fputs("</h2>\n<p class=\"meta\">output directory ", f);
+  report_html_text(f, rc->outdir);
+  fputs("</p>\n", f);
+  paper_table(f, rc, paper_source);
+  fputs("<div class=\"case\">\n<div class=\"side\">\n", f);
+  summary_table(f, rc);
+  if (rc->nnotes > 0) {
+    fputs("<h3>Notes</h3><ul class=\"notes\">\n", f);
+    for (int i = 0; i < rc->nnotes; i++) {
+      fputs("<li>", f);
+      report_html_text(f, rc->notes[i]);
+      fputs("</li>\n", f);
     }
     fputs("</ul>\n", f);
   }
-  for (int k = 0; k < n; k++) {
-    const report_case *rc = &cases[k];
-    fputs("<h2 id=\"", f);
-    report_html_text(f, rc->name);
-    fputs("\">", f);
-    report_html_text(f, rc->name);
-    fputs("</h2>\n<p class=\"meta\">output directory ", f);
-    report_html_text(f, rc->outdir);
-    fputs("</p>\n", f);
-    paper_table(f, rc, paper_source);
-    fputs("<div class=\"case\">\n<div class=\"side\">\n", f);
-    summary_table(f, rc);
-    if (rc->nnotes > 0) {
-      fputs("<h3>Notes</h3><ul class=\"notes\">\n", f);
-      for (int i = 0; i < rc->nnotes; i++) {
-        fputs("<li>", f);
-        report_html_text(f, rc->notes[i]);
-        fputs("</li>\n", f);
-      }
-      fputs("</ul>\n", f);
-    }
-    fputs("</div>\n<div class=\"figs\">\n", f);
-    for (int i = 0; i < rc->nfigures; i++) {
-      const report_figure *fig = &rc->figures[i];
-      char src[1300];
-      snprintf(src, sizeof src, "%s/%s", rc->figdir, fig->name);
-      fputs("<figure><a href=\"", f);
-      report_html_text(f, src);
-      fputs(".svg\"><img src=\"", f);
-      report_html_text(f, src);
-      fputs(".png\" alt=\"", f);
-      report_html_text(f, fig->caption);
-      fputs("\" loading=\"lazy\"></a><figcaption>", f);
-      report_html_text(f, fig->caption);
-      fputs(" <a href=\"", f);
-      report_html_text(f, src);
-      fputs(".svg\">SVG</a></figcaption></figure>\n", f);
-    }
-    fputs("</div>\n</div>\n", f);
+  fputs("</div>\n<div class=\"figs\">\n", f);
+  for (int i = 0; i < rc->nfigures; i++) {
+    const report_figure *fig = &rc->figures[i];
+    char src[1300];
+    snprintf(src, sizeof src, "%s/%s", rc->figdir, fig->name);
+    fputs("<figure><a href=\"", f);
+    report_html_text(f, src);
+    fputs(".svg\"><img src=\"", f);
+    report_html_text(f, src);
+    fputs(".png\" alt=\"", f);
+    report_html_text(f, fig->caption);
+    fputs("\" loading=\"lazy\"></a><figcaption>", f);
+    report_html_text(f, fig->caption);
+    fputs(" <a href=\"", f);
+    report_html_text(f, src);
+    fputs(".svg\">SVG</a></figcaption></figure>\n", f);
   }
+  fputs("</div>\n</div>\n", f);
+}
+
+/* the whole page into f, with links to nlinks other pages (the sweeps reported with it) */
+static void page(FILE *f, const report_case *cases, int n, const char *paper_source,
+                 const report_link *links, int nlinks) {
+  page_head(f, cases, n, nlinks);
+  sweep_links(f, links, nlinks);
+  for (int k = 0; k < n; k++) case_section(f, &cases[k], paper_source);
   fputs("</body>\n</html>\n", f);
 }
 
 int report_html_write(const char *reportdir, const report_case *cases, int n,
-                      const char *paper_source, char *msg, size_t msgsz) {
-  return report_html_write_links(reportdir, cases, n, paper_source, NULL, 0, msg, msgsz);
-}
-
-int report_html_write_links(const char *reportdir, const report_case *cases, int n,
-                            const char *paper_source, const report_link *links, int nlinks,
-                            char *msg, size_t msgsz) {
+                      const char *paper_source, const report_link *links, int nlinks,
+                      char *msg, size_t msgsz) {
   char path[1200], tmp[1300];
   snprintf(path, sizeof path, "%s/index.html", reportdir);
   snprintf(tmp, sizeof tmp, "%s/.index.html.tmp-%ld", reportdir, (long)getpid());

@@ -1,31 +1,23 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* cmd_report.c: `geardyn report OUTDIR... [-o REPORTDIR]`: the paper's figures and index.html */
-#define _XOPEN_SOURCE 700
-#include <errno.h>
-#include <ftw.h>
-#include <limits.h>
+/* report_figures.c: the figures of one case: the whole run and its steady-state zoom, the
+   phase portraits, the spectra, the Lyapunov convergence and the mesh stiffness */
+#define _POSIX_C_SOURCE 200809L
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <sys/types.h>
-#include <unistd.h>
 
-#include <cJSON.h>
 #include <plplot.h>
 
 #include "cli.h"
 #include "plot.h"
-#include "report_links.h"
-#include "report_sweep.h"
+#include "report.h"
 
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
 
-enum { MAX_CASES = 32, PLOT_COLUMNS = 1100 };
+enum { PLOT_COLUMNS = 1100 };
 
 /* figure sizes in pixels: single plots and the stacked time-series pages */
 enum { FIG_W = 1200, FIG_H = 800, FIG_TALL_H = 1100 };
@@ -38,132 +30,10 @@ enum { FIG_W = 1200, FIG_H = 800, FIG_TALL_H = 1100 };
    and four passes per half-pixel cell reproduce that (1 - (1 - a)^8 per pixel) */
 #define PHASE_DEPTH 4
 
-/* "geardyn: report: MESSAGE" on stderr */
-static void report_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static void report_error(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  fputs("geardyn: report: ", stderr);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
-  va_end(ap);
-}
-
-/* "geardyn: warning: MESSAGE" on stderr */
-static void report_warning(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
-static void report_warning(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  fputs("geardyn: warning: ", stderr);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
-  va_end(ap);
-}
-
-/* append a line to the case's notes (figures skipped and why) and warn */
-static void case_note(report_case *rc, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
-static void case_note(report_case *rc, const char *fmt, ...) {
-  char text[256];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(text, sizeof text, fmt, ap);
-  va_end(ap);
-  report_warning("%s: %s", rc->outdir, text);
-  if (rc->nnotes < REPORT_MAX_NOTES) snprintf(rc->notes[rc->nnotes++], sizeof rc->notes[0], "%s", text);
-}
-
-/* ---- files ---- */
-
-static bool is_dir(const char *path) {
-  struct stat st;
-  return stat(path, &st) == 0 && S_ISDIR(st.st_mode);
-}
-
-static bool is_file(const char *path) {
-  struct stat st;
-  return stat(path, &st) == 0 && S_ISREG(st.st_mode);
-}
-
-/* mkdir -p; 0 or -1 with errno */
-static int make_dirs(const char *path) {
-  char buf[2048];
-  if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf) {
-    errno = ENAMETOOLONG;
-    return -1;
-  }
-  for (char *p = buf + 1; *p; p++) {
-    if (*p != '/') continue;
-    *p = '\0';
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST) return -1;
-    *p = '/';
-  }
-  if (mkdir(buf, 0777) != 0 && errno != EEXIST) return -1;
-  return is_dir(buf) ? 0 : -1;
-}
-
-/* parse a whole JSON file; NULL with a message in msg when absent or malformed */
-static cJSON *read_json(const char *path, char *msg, size_t msgsz) {
-  FILE *f = fopen(path, "rb");
-  if (!f) {
-    snprintf(msg, msgsz, "%s: %s", path, strerror(errno));
-    return NULL;
-  }
-  char *text = NULL;
-  size_t len = 0, cap = 0;
-  char chunk[65536];
-  size_t got;
-  while ((got = fread(chunk, 1, sizeof chunk, f)) > 0) {
-    if (len + got + 1 > cap) {
-      size_t ncap = cap ? 2 * cap : sizeof chunk + 1;
-      while (ncap < len + got + 1) ncap *= 2;
-      char *t = realloc(text, ncap);
-      if (!t) {
-        free(text);
-        fclose(f);
-        snprintf(msg, msgsz, "%s: out of memory", path);
-        return NULL;
-      }
-      text = t;
-      cap = ncap;
-    }
-    memcpy(text + len, chunk, got);
-    len += got;
-  }
-  bool bad = ferror(f) != 0;
-  fclose(f);
-  if (bad || !text) {
-    free(text);
-    snprintf(msg, msgsz, "%s: %s", path, bad ? "read error" : "empty file");
-    return NULL;
-  }
-  text[len] = '\0';
-  cJSON *root = cJSON_Parse(text);
-  if (!root) {
-    const char *at = cJSON_GetErrorPtr();
-    size_t line = 1;
-    for (const char *p = text; at && p < at && *p; p++) line += *p == '\n';
-    snprintf(msg, msgsz, "%s:%zu: not valid JSON", path, line);
-  }
-  free(text);
-  return root;
-}
-
 /* number at a JSON pointer, or fallback */
 static double jnum(const cJSON *root, const char *ptr, double fallback) {
   const cJSON *n = report_json_pointer(root, ptr);
   return cJSON_IsNumber(n) ? n->valuedouble : fallback;
-}
-
-/* base name of an OUTDIR path, without trailing slashes */
-static void outdir_name(const char *outdir, char *name, size_t sz) {
-  char buf[128];
-  snprintf(buf, sizeof buf, "%s", outdir);
-  size_t len = strlen(buf);
-  while (len > 1 && buf[len - 1] == '/') buf[--len] = '\0';
-  const char *slash = strrchr(buf, '/');
-  const char *base = slash ? slash + 1 : buf;
-  if (strcmp(base, ".") == 0 || strcmp(base, "..") == 0 || !*base) base = "case";
-  snprintf(name, sz, "%s", base);
 }
 
 /* ---- the data of one case ---- */
@@ -497,31 +367,11 @@ static int add_figure(report_case *rc, const char *name, const char *caption) {
   return 0;
 }
 
-/* the figures are drawn into REPORTDIR/STAGE/NAME (a directory of this process) and renamed
-   to REPORTDIR/figures/NAME only when every figure and check succeeded: a failure leaves no
-   partial report behind */
-static char stage_name[64];
-
-/* nftw callback of remove_tree: each entry, deepest first */
-static int remove_entry(const char *path, const struct stat *sb, int flag, struct FTW *ftw) {
-  (void)sb;
-  (void)flag;
-  (void)ftw;
-  return remove(path) != 0 && errno != ENOENT ? -1 : 0;
-}
-
-/* rm -r path (nothing if it does not exist); 0 or -1 */
-static int remove_tree(const char *path) {
-  struct stat sb;
-  if (lstat(path, &sb) != 0) return errno == ENOENT ? 0 : -1;
-  return nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
-}
-
-/* draw one figure into REPORTDIR/STAGE/NAME/name.{png,svg}; 0, or -1 after printing why */
-static int figure(const char *reportdir, report_case *rc, const char *name, const char *caption,
+/* draw one figure into STAGE/NAME/name.{png,svg}; 0, or -1 after printing why */
+static int figure(const char *stage, report_case *rc, const char *name, const char *caption,
                   int h, plot_draw_fn draw, void *ctx) {
   char base[2400], msg[512];
-  snprintf(base, sizeof base, "%s/%s/%s/%s", reportdir, stage_name, rc->name, name);
+  snprintf(base, sizeof base, "%s/%s/%s", stage, rc->name, name);
   if (plot_figure(base, FIG_W, h, draw, ctx, msg, sizeof msg) != 0) {
     report_error("%s", msg);
     return -1;
@@ -539,35 +389,33 @@ static void case_data_free(case_data *d) {
 }
 
 /* the k_m figure from the case stored in the OUTDIR; skipped with a note if it cannot be built */
-static int mesh_figure(const char *reportdir, report_case *rc, const char *figno) {
-  gd_case c;
+static int mesh_figure(const char *stage, report_case *rc) {
+  if (!rc->have_case) {
+    report_note(rc, "k_m figure skipped: %s", rc->case_msg);
+    return 0;
+  }
   gd_error err = {0};
   err.warn = cli_warn;
-  (void)figno;
-  gd_case_default(&c);
-  if (gd_outdir_case(rc->outdir, &c, &err) != GD_OK) {
-    case_note(rc, "k_m figure skipped: %s", err.msg);
-    return 0;
-  }
-  gd_model *m = gd_model_create(&c, &err);
+  gd_model *m = gd_model_create(&rc->kase, &err);
   if (!m) {
-    case_note(rc, "k_m figure skipped: %s", err.msg);
+    report_note(rc, "k_m figure skipped: %s", err.msg);
     return 0;
   }
-  mesh_fig f = {gd_model_mesh(m), c.gear1.teeth, ""};
+  int teeth = rc->kase.gear1.teeth;
+  mesh_fig f = {gd_model_mesh(m), teeth, ""};
   snprintf(f.title, sizeof f.title, "%s: mesh stiffness over one mesh period (2π/z#d1#u, z#d1#u = %d)",
-           rc->name, c.gear1.teeth);
-  int rc_ = 0;
+           rc->name, teeth);
+  int status = 0;
   if (f.mesh && gd_mesh_positions(f.mesh) > 1) {
-    rc_ = figure(reportdir, rc, "mesh_stiffness",
-                 "Mesh stiffness k_m(θ1) over one mesh period: total (black) and each tooth pair; "
-                 "shaded where one more pair is in contact.",
-                 FIG_H, draw_mesh, &f);
+    status = figure(stage, rc, "mesh_stiffness",
+                    "Mesh stiffness k_m(θ1) over one mesh period: total (black) and each tooth "
+                    "pair; shaded where one more pair is in contact.",
+                    FIG_H, draw_mesh, &f);
   } else {
-    case_note(rc, "k_m figure skipped: the model has no mesh table");
+    report_note(rc, "k_m figure skipped: the model has no mesh table");
   }
   gd_model_free(m);
-  return rc_;
+  return status;
 }
 
 /* ---- spectra (computed here from the stored series) and the analysis figures ---- */
@@ -664,27 +512,6 @@ static void draw_curve(void *ctx) {
   if (f->note[0]) plot_note(0.01, 0.955, f->note);
 }
 
-/* per pixel column the largest value (a spectrum's envelope: no line is lost) */
-static size_t decimate_max(size_t n, double dx, const double *y, double xmax, size_t columns,
-                           double *xo, double *yo) {
-  size_t out = 0, i = 0;
-  double w = xmax / (double)columns;
-  for (size_t c = 0; c < columns && i < n; c++) {
-    double edge = (double)(c + 1) * w, best = -INFINITY, bx = 0;
-    for (; i < n && (double)i * dx < edge; i++) {
-      if (y[i] > best) {
-        best = y[i];
-        bx = (double)i * dx;
-      }
-    }
-    if (best > -(double)INFINITY) {
-      xo[out] = bx;
-      yo[out++] = best;
-    }
-  }
-  return out;
-}
-
 /* fill f from spectrum s (bins df apart, amplitudes in SI unit si) up to xmax: log10 of the
    amplitude in a readable unit, the floor 8 decades below the largest line */
 static void curve_from_spectrum(curve_fig *f, const gd_spectrum *s, const char *si, double xmax,
@@ -704,7 +531,7 @@ static void curve_from_spectrum(curve_fig *f, const gd_spectrum *s, const char *
   ly[0] = lfloor; /* the mean was removed */
   f->x = d->dx;
   f->y = d->dy;
-  f->n = decimate_max(nb, s->df, ly, (double)(nb - 1) * s->df, PLOT_COLUMNS, d->dx, d->dy);
+  f->n = plot_decimate_max(nb, s->df, ly, (double)(nb - 1) * s->df, PLOT_COLUMNS, d->dx, d->dy);
   f->logy = true;
   f->ybottom = lfloor;
   f->ref = NAN;
@@ -740,60 +567,62 @@ static size_t peaks_from_json(const cJSON *obj, bool orders, gd_peak *peaks) {
   return k;
 }
 
-/* spectrum and order spectrum of the steady state, computed from the stored series with the
-   library's FFTW path; peaks and labels from analysis.json when present, else found here */
-static int spectrum_figures(const char *reportdir, case_data *d) {
+/* what both spectra are taken of: the signal (column cx, unit) over the steady state's n rows
+   from i0, the mesh order z1 and the mesh and drive frequencies that label the peaks */
+typedef struct spectrum_src {
+  const char *signal, *unit;
+  int cx;
+  size_t i0, n;
+  int z1;
+  double f_mesh, f_drive;
+} spectrum_src;
+
+/* the amplitude spectrum over time */
+static int spectrum_figure(const char *stage, case_data *d, const spectrum_src *in) {
   report_case *rc = d->rc;
   const cJSON *an = rc->analysis;
-  const cJSON *obs = report_json_pointer(an, "/spectrum/observable");
-  const char *signal = cJSON_IsString(obs) ? obs->valuestring : "dte";
-  int cx = column(signal);
-  if (cx < 0) cx = column(signal = "dte");
-  int cth = column("thx1"), cw = column("dthx1");
-  size_t i0 = d->i_ss, n = d->ts.n - d->i_ss;
-  if (cx < 0 || n < 16) {
-    case_note(rc, "spectra skipped: no %s column or too short a steady state", signal);
-    return 0;
-  }
   const double *t = d->ts.col[d->c_t];
-  double dt = (t[d->ts.n - 1] - t[i0]) / (double)(n - 1);
-  int z1 = (int)jnum(rc->summary, "/case/gear1/teeth", 0.0);
-  double wmean = 0;
-  for (size_t i = i0; i < d->ts.n; i++) wmean += d->ts.col[cw][i];
-  wmean /= (double)n;
-  double f_mesh = jnum(an, "/spectrum/mesh_frequency_hz", z1 > 0 ? z1 * fabs(wmean) / (2 * M_PI) : 0.0);
-  double f_drive = jnum(an, "/spectrum/drive_frequency_hz", d->period_T > 0 ? 1.0 / d->period_T : 0.0);
+  double dt = (t[d->ts.n - 1] - t[in->i0]) / (double)(in->n - 1);
   int status = 0;
   gd_error err = {0};
   gd_spectrum s = {0};
   curve_fig f;
   memset(&f, 0, sizeof f);
   gd_peak peaks[MAX_PEAKS];
-  const char *unit = gd_column_unit(cx);
-  if (gd_spectrum_compute(d->ts.col[cx] + i0, n, dt, &s, &err) == GD_OK) {
+  if (gd_spectrum_compute(d->ts.col[in->cx] + in->i0, in->n, dt, &s, &err) == GD_OK) {
     size_t np = an ? peaks_from_json(cJSON_GetObjectItemCaseSensitive(an, "spectrum"), false, peaks) : 0;
     const char *from = "analysis.json";
     if (np == 0) {
       np = gd_spectrum_peaks(&s, 1e-3, peaks, 12);
-      gd_spectrum_label(peaks, np, f_mesh, f_drive, 2.0 * s.df + 0.01 * f_drive);
+      gd_spectrum_label(peaks, np, in->f_mesh, in->f_drive, 2.0 * s.df + 0.01 * in->f_drive);
       from = "this report";
     }
-    double fmax = f_mesh > 0 ? 3.6 * f_mesh : 0.0;
-    curve_from_spectrum(&f, &s, unit ? unit : "", fmax, d, peaks, np);
-    snprintf(f.title, sizeof f.title, "%s: spectrum of %s over the steady state", rc->name, signal);
+    double fmax = in->f_mesh > 0 ? 3.6 * in->f_mesh : 0.0;
+    curve_from_spectrum(&f, &s, in->unit, fmax, d, peaks, np);
+    snprintf(f.title, sizeof f.title, "%s: spectrum of %s over the steady state", rc->name,
+             in->signal);
     snprintf(f.xlabel, sizeof f.xlabel, "frequency [Hz]");
     snprintf(f.note, sizeof f.note, "f#dm#u = %.1f Hz, f#dT#u = %.1f Hz; peaks labelled by %s",
-             f_mesh, f_drive, from);
+             in->f_mesh, in->f_drive, from);
     char cap[256];
     snprintf(cap, sizeof cap, "Amplitude spectrum of %s over the steady state (Hann window, "
              "envelope per pixel column); peaks labelled as mesh (fm) and drive (fT) harmonics "
-             "and sidebands.", signal);
-    status |= figure(reportdir, rc, "spectrum", cap, FIG_H, draw_curve, &f);
+             "and sidebands.", in->signal);
+    status = figure(stage, rc, "spectrum", cap, FIG_H, draw_curve, &f);
   } else {
-    case_note(rc, "spectrum skipped: %s", err.msg);
+    report_note(rc, "spectrum skipped: %s", err.msg);
   }
   gd_spectrum_free(&s);
-  /* order spectrum: resampled on the absolute gear-1 angle */
+  return status;
+}
+
+/* the order spectrum: the signal resampled on the absolute gear-1 angle */
+static int order_spectrum_figure(const char *stage, case_data *d, const spectrum_src *in) {
+  report_case *rc = d->rc;
+  const cJSON *an = rc->analysis;
+  const double *t = d->ts.col[d->c_t];
+  int cth = column("thx1"), cw = column("dthx1");
+  size_t i0 = in->i0, n = in->n;
   double *theta = cth >= 0 && cw >= 0 ? malloc(n * sizeof(double)) : NULL;
   gd_spectrum os = {0};
   gd_error oerr = {0};
@@ -803,37 +632,73 @@ static int spectrum_figures(const char *reportdir, case_data *d) {
     if (w0 < 0)
       for (size_t i = 0; i < n; i++) theta[i] = -theta[i];
   }
-  if (theta && gd_order_spectrum(theta, d->ts.col[cx] + i0, n, 0, &os, &oerr) == GD_OK) {
+  int status = 0;
+  if (theta && gd_order_spectrum(theta, d->ts.col[in->cx] + i0, n, 0, &os, &oerr) == GD_OK) {
+    gd_peak peaks[MAX_PEAKS];
     size_t np = an ? peaks_from_json(cJSON_GetObjectItemCaseSensitive(an, "order_spectrum"), true, peaks) : 0;
     const char *from = "analysis.json";
     if (np == 0) {
       np = gd_spectrum_peaks(&os, 1e-3, peaks, 12);
-      if (z1 > 0) gd_order_label(peaks, np, z1, 2.0 * os.df + 0.02);
+      if (in->z1 > 0) gd_order_label(peaks, np, in->z1, 2.0 * os.df + 0.02);
       from = "this report";
     }
+    curve_fig f;
     memset(&f, 0, sizeof f);
-    curve_from_spectrum(&f, &os, unit ? unit : "", z1 > 0 ? 3.6 * z1 : 0.0, d, peaks, np);
-    snprintf(f.title, sizeof f.title, "%s: order spectrum of %s (per revolution of gear 1)", rc->name, signal);
+    curve_from_spectrum(&f, &os, in->unit, in->z1 > 0 ? 3.6 * in->z1 : 0.0, d, peaks, np);
+    snprintf(f.title, sizeof f.title, "%s: order spectrum of %s (per revolution of gear 1)",
+             rc->name, in->signal);
     snprintf(f.xlabel, sizeof f.xlabel, "order [cycles per revolution of gear 1]");
-    snprintf(f.note, sizeof f.note, "mesh order z#d1#u = %d; peaks labelled by %s", z1, from);
-    status |= figure(reportdir, rc, "order_spectrum",
-                     "Order spectrum: the signal resampled on the gear-1 angle, so that the mesh "
-                     "order z1 and its harmonics stay sharp while the speed varies.",
-                     FIG_H, draw_curve, &f);
+    snprintf(f.note, sizeof f.note, "mesh order z#d1#u = %d; peaks labelled by %s", in->z1, from);
+    status = figure(stage, rc, "order_spectrum",
+                    "Order spectrum: the signal resampled on the gear-1 angle, so that the mesh "
+                    "order z1 and its harmonics stay sharp while the speed varies.",
+                    FIG_H, draw_curve, &f);
   } else {
-    case_note(rc, "order spectrum skipped: %s", theta ? oerr.msg : "no thx1 column");
+    report_note(rc, "order spectrum skipped: %s", theta ? oerr.msg : "no thx1 column");
   }
   gd_spectrum_free(&os);
   free(theta);
   return status;
 }
 
+/* spectrum and order spectrum of the steady state, computed from the stored series with the
+   library's FFTW path; peaks and labels from analysis.json when present, else found here */
+static int spectrum_figures(const char *stage, case_data *d) {
+  report_case *rc = d->rc;
+  const cJSON *an = rc->analysis;
+  const cJSON *obs = report_json_pointer(an, "/spectrum/observable");
+  spectrum_src in;
+  memset(&in, 0, sizeof in);
+  in.signal = cJSON_IsString(obs) ? obs->valuestring : "dte";
+  in.cx = column(in.signal);
+  if (in.cx < 0) in.cx = column(in.signal = "dte");
+  in.i0 = d->i_ss;
+  in.n = d->ts.n - d->i_ss;
+  if (in.cx < 0 || in.n < 16) {
+    report_note(rc, "spectra skipped: no %s column or too short a steady state", in.signal);
+    return 0;
+  }
+  const char *unit = gd_column_unit(in.cx);
+  in.unit = unit ? unit : "";
+  in.z1 = rc->have_case ? rc->kase.gear1.teeth : 0;
+  int cw = column("dthx1");
+  double wmean = 0;
+  for (size_t i = in.i0; i < d->ts.n; i++) wmean += d->ts.col[cw][i];
+  wmean /= (double)in.n;
+  in.f_mesh = jnum(an, "/spectrum/mesh_frequency_hz",
+                   in.z1 > 0 ? in.z1 * fabs(wmean) / (2 * M_PI) : 0.0);
+  in.f_drive = jnum(an, "/spectrum/drive_frequency_hz", d->period_T > 0 ? 1.0 / d->period_T : 0.0);
+  int status = spectrum_figure(stage, d, &in);
+  status |= order_spectrum_figure(stage, d, &in);
+  return status;
+}
+
 /* the Lyapunov running estimate against time, when analysis.json carries it */
-static int lyapunov_figure(const char *reportdir, case_data *d) {
+static int lyapunov_figure(const char *stage, case_data *d) {
   report_case *rc = d->rc;
   const cJSON *ly = cJSON_GetObjectItemCaseSensitive(rc->analysis, "lyapunov");
   if (!rc->analysis) {
-    case_note(rc, "no analysis.json: regime, 0-1 test and Lyapunov values left out (run "
+    report_note(rc, "no analysis.json: regime, 0-1 test and Lyapunov values left out (run "
                   "geardyn analyze %s)", rc->outdir);
     return 0;
   }
@@ -852,7 +717,7 @@ static int lyapunov_figure(const char *reportdir, case_data *d) {
   const cJSON *ta = cJSON_IsObject(conv) ? num_array(conv, tx, &nt) : NULL;
   const cJSON *va = cJSON_IsObject(conv) ? num_array(conv, vy, &nv) : NULL;
   if (!ta || !va) {
-    case_note(rc, "analysis.json holds no running Lyapunov estimate: convergence figure skipped");
+    report_note(rc, "analysis.json holds no running Lyapunov estimate: convergence figure skipped");
     return 0;
   }
   size_t m = (size_t)(nt < nv ? nt : nv);
@@ -880,7 +745,7 @@ static int lyapunov_figure(const char *reportdir, case_data *d) {
   snprintf(f.xlabel, sizeof f.xlabel, "time of the re-run [s]");
   snprintf(f.ylabel, sizeof f.ylabel, "λ#d1#u [1/s]");
   snprintf(f.note, sizeof f.note, "red dashes: reported value; band: its uncertainty");
-  int status = figure(reportdir, rc, "lyapunov",
+  int status = figure(stage, rc, "lyapunov",
                       "Largest Lyapunov exponent transverse to the free rotation: running estimate "
                       "against time, the reported value (red dashes) and its uncertainty (band).",
                       FIG_H, draw_curve, &f);
@@ -912,73 +777,82 @@ static void derive_values(case_data *d) {
   d->rc->derived = o;
 }
 
-/* all figures of one OUTDIR; 0, or -1 if a figure could not be written */
-static int case_figures(const char *reportdir, report_case *rc, gd_series *ts, gd_series *pc) {
-  case_data d;
-  memset(&d, 0, sizeof d);
-  d.rc = rc;
-  /* the series read and checked before any work (cmd_report); owned from here */
-  d.ts = *ts;
-  d.pc = *pc;
+/* d from the series of case rc (owned from here: freed by case_data_free): the columns,
+   |dthx2|, the run span, the steady window and its zoom, the drive period and the load
+   controller's speed limit (from the summary and the stored case); 0, or -1 after printing
+   why */
+static int case_data_init(case_data *d, report_case *rc, gd_series *ts, gd_series *pc) {
+  memset(d, 0, sizeof *d);
+  d->rc = rc;
+  d->ts = *ts;
+  d->pc = *pc;
   memset(ts, 0, sizeof *ts);
   memset(pc, 0, sizeof *pc);
-  d.c_t = column("t");
-  d.c_T1 = column("T1");
-  d.c_T2 = column("T2");
-  d.c_h = column("h");
-  d.c_p = column("p");
-  d.c_dthx2 = column("dthx2");
-  if (d.c_t < 0 || d.c_T1 < 0 || d.c_T2 < 0 || d.c_h < 0 || d.c_dthx2 < 0 || d.ts.n < 2) {
+  d->c_t = column("t");
+  d->c_T1 = column("T1");
+  d->c_T2 = column("T2");
+  d->c_h = column("h");
+  d->c_p = column("p");
+  d->c_dthx2 = column("dthx2");
+  if (d->c_t < 0 || d->c_T1 < 0 || d->c_T2 < 0 || d->c_h < 0 || d->c_dthx2 < 0 || d->ts.n < 2) {
     report_error("%s: the time series lacks rows or columns (t, T1, T2, h, dthx2)", rc->outdir);
-    gd_series_free(&d.ts);
+    case_data_free(d);
     return -1;
   }
-  size_t n = d.ts.n;
-  d.work = malloc(n * sizeof(double));
-  d.dx = malloc(4 * PLOT_COLUMNS * sizeof(double));
-  d.dy = malloc(4 * PLOT_COLUMNS * sizeof(double));
-  if (!d.work || !d.dx || !d.dy) {
+  size_t n = d->ts.n;
+  d->work = malloc(n * sizeof(double));
+  d->dx = malloc(4 * PLOT_COLUMNS * sizeof(double));
+  d->dy = malloc(4 * PLOT_COLUMNS * sizeof(double));
+  if (!d->work || !d->dx || !d->dy) {
     report_error("%s: out of memory", rc->outdir);
-    case_data_free(&d);
+    case_data_free(d);
     return -1;
   }
-  const double *t = d.ts.col[d.c_t];
-  for (size_t i = 0; i < n; i++) d.work[i] = fabs(d.ts.col[d.c_dthx2][i]);
-  d.t0 = t[0];
-  d.t1 = t[n - 1];
-  d.ss_from = jnum(rc->summary, "/steady_state/from_s", 0.5 * (d.t0 + d.t1));
-  if (!(d.ss_from >= d.t0 && d.ss_from < d.t1)) d.ss_from = 0.5 * (d.t0 + d.t1);
-  d.i_ss = row_at(&d.ts, d.c_t, d.ss_from);
-  if (d.i_ss + 2 > n) d.i_ss = n / 2;
-  d.period_T = jnum(rc->summary, "/poincare/period_s", 0.0);
-  if (!(d.period_T > 0)) {
-    double om = jnum(rc->summary, "/case/drive/frequency", 0.0);
-    d.period_T = om > 0 ? 2 * M_PI / om : 0.0;
+  const double *t = d->ts.col[d->c_t];
+  for (size_t i = 0; i < n; i++) d->work[i] = fabs(d->ts.col[d->c_dthx2][i]);
+  d->t0 = t[0];
+  d->t1 = t[n - 1];
+  /* NaN (null in summary.json) fails these tests and takes the fallback */
+  const gd_summary *s = &rc->summary;
+  d->ss_from = s->steady_state.from_s;
+  if (!(d->ss_from >= d->t0 && d->ss_from < d->t1)) d->ss_from = 0.5 * (d->t0 + d->t1);
+  d->i_ss = row_at(&d->ts, d->c_t, d->ss_from);
+  if (d->i_ss + 2 > n) d->i_ss = n / 2;
+  d->period_T = s->poincare.period_s;
+  if (!(d->period_T > 0)) {
+    double om = rc->have_case ? rc->kase.drive.frequency : 0.0;
+    d->period_T = om > 0 ? 2 * M_PI / om : 0.0;
   }
-  d.speed_limit = jnum(rc->summary, "/case/load/speed_limit_ratio", 1.01) * d.work[0];
-  d.backlash = jnum(rc->summary, "/case/pair/backlash", 0.0) > 0;
-  find_zoom(&d);
-  derive_values(&d);
+  d->speed_limit = (rc->have_case ? rc->kase.load.speed_limit_ratio : 1.01) * d->work[0];
+  d->backlash = rc->have_case && rc->kase.pair.backlash > 0;
+  find_zoom(d);
+  derive_values(d);
+  return 0;
+}
 
-  int status = 0;
-  /* the whole run and its steady-state zoom */
-  series_fig sf = {&d, false, ""};
+/* the whole run and its steady-state zoom (paper Figs 3, 4 or 11, 12) */
+static int series_figures(const char *stage, case_data *d) {
+  report_case *rc = d->rc;
+  series_fig sf = {d, false, ""};
   snprintf(sf.title, sizeof sf.title, "%s: the whole run (cf. paper Fig. %s)", rc->name,
-           d.backlash ? "11" : "3");
-  status |= figure(reportdir, rc, "overview",
-                   "The whole run: drive torque, load torque, driven-gear speed and LOA "
-                   "displacement h[p(t)] (min/max per pixel column, no peak lost); the "
-                   "steady-state window shaded.",
-                   FIG_TALL_H, draw_series, &sf);
-  series_fig zf = {&d, true, ""};
+           d->backlash ? "11" : "3");
+  int status = figure(stage, rc, "overview",
+                      "The whole run: drive torque, load torque, driven-gear speed and LOA "
+                      "displacement h[p(t)] (min/max per pixel column, no peak lost); the "
+                      "steady-state window shaded.",
+                      FIG_TALL_H, draw_series, &sf);
+  series_fig zf = {d, true, ""};
   snprintf(zf.title, sizeof zf.title, "%s: steady state, t = %.4f ... %.4f s (cf. paper Fig. %s)",
-           rc->name, d.zoom0, d.zoom1, d.backlash ? "12" : "4");
+           rc->name, d->zoom0, d->zoom1, d->backlash ? "12" : "4");
   char cap[256];
   snprintf(cap, sizeof cap, "Steady-state zoom over %s: load torque, driven-gear speed, LOA "
-                            "displacement.", d.zoom_how);
-  status |= figure(reportdir, rc, "steady_zoom", cap, FIG_H + 100, draw_series, &zf);
+                            "displacement.", d->zoom_how);
+  status |= figure(stage, rc, "steady_zoom", cap, FIG_H + 100, draw_series, &zf);
+  return status;
+}
 
-  /* phase portraits of y, z, thx of both gears */
+/* the phase portraits of y, z, thx of both gears (paper Figs 5-10 or 13-18) */
+static int phase_figures(const char *stage, case_data *d) {
   static const struct {
     const char *q, *name, *what;
     int fig_nb, fig_bl;
@@ -990,10 +864,13 @@ static int case_figures(const char *reportdir, report_case *rc, gd_series *ts, g
       {"z2", "z#d2#u", "driven gear, vertical motion z2", 9, 17},
       {"thx2", "θ#dx2#u", "driven gear, rotation thx2", 10, 18},
   };
+  report_case *rc = d->rc;
+  size_t n = d->ts.n;
+  int status = 0;
   for (int k = 0; k < 6; k++) {
     phase_fig pf;
     memset(&pf, 0, sizeof pf);
-    pf.d = &d;
+    pf.d = d;
     char vname[16];
     snprintf(vname, sizeof vname, "d%s", dofs[k].q);
     pf.cq = column(dofs[k].q);
@@ -1001,10 +878,10 @@ static int case_figures(const char *reportdir, report_case *rc, gd_series *ts, g
     if (pf.cq < 0 || pf.cv < 0) continue;
     pf.rotation = dofs[k].q[0] == 't';
     pf.seg = 0.1;
-    const double *v = d.ts.col[pf.cv];
+    const double *v = d->ts.col[pf.cv];
     double sum = 0;
-    for (size_t i = d.i_ss; i < n; i++) sum += v[i];
-    pf.vmean = sum / (double)(n - d.i_ss);
+    for (size_t i = d->i_ss; i < n; i++) sum += v[i];
+    pf.vmean = sum / (double)(n - d->i_ss);
     if (pf.rotation) {
       snprintf(pf.xname, sizeof pf.xname, "%s − dθ#dx#u/dt(0)·t (relative to the initial rolling)",
                dofs[k].name);
@@ -1014,90 +891,37 @@ static int case_figures(const char *reportdir, report_case *rc, gd_series *ts, g
       snprintf(pf.yname, sizeof pf.yname, "d%s/dt", dofs[k].name);
     }
     snprintf(pf.title, sizeof pf.title, "%s: phase portrait, %s (cf. paper Fig. %d)", rc->name,
-             dofs[k].what, d.backlash ? dofs[k].fig_bl : dofs[k].fig_nb);
+             dofs[k].what, d->backlash ? dofs[k].fig_bl : dofs[k].fig_nb);
     char name[32], caption[256];
     snprintf(name, sizeof name, "phase_%s", dofs[k].q);
     snprintf(caption, sizeof caption,
              "Phase portrait of %s: steady state (dark blue), the last 0.1 s (light blue), "
              "Poincaré samples at the drive period (black)%s.",
              dofs[k].what, pf.rotation ? "; angle relative to the initial rolling, rate less its mean" : "");
-    status |= figure(reportdir, rc, name, caption, FIG_H, draw_phase, &pf);
+    status |= figure(stage, rc, name, caption, FIG_H, draw_phase, &pf);
   }
+  return status;
+}
+
+int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_series *pc) {
+  case_data d;
+  if (case_data_init(&d, rc, ts, pc) != 0) return -1;
+  int status = series_figures(stage, &d);
+  status |= phase_figures(stage, &d);
   /* spectra, the Lyapunov convergence, k_m over one mesh period */
-  status |= spectrum_figures(reportdir, &d);
-  status |= lyapunov_figure(reportdir, &d);
+  status |= spectrum_figures(stage, &d);
+  status |= lyapunov_figure(stage, &d);
   case_data_free(&d);
-  status |= mesh_figure(reportdir, rc, "");
+  status |= mesh_figure(stage, rc);
   return status ? -1 : 0;
 }
 
-/* ---- links between pages ---- */
-
-/* split the real path of dir into its components (in buf); their count, or -1 */
-static int path_parts(const char *dir, char *buf, char **part, int max) {
-  if (!realpath(dir, buf)) return -1;
-  int n = 0;
-  for (char *tok = strtok(buf, "/"); tok; tok = strtok(NULL, "/")) {
-    if (n == max) return -1;
-    part[n++] = tok;
-  }
-  return n;
-}
-
-/* the URL of to_dir/file relative to from_dir (both existing directories), each path
-   component percent-encoded but for unreserved characters; 0, or -1 */
-static int rel_href(const char *from_dir, const char *to_dir, const char *file, char *out,
-                    size_t n) {
-  enum { MAX_PARTS = 256 };
-  static char abuf[PATH_MAX], bbuf[PATH_MAX];
-  char *a[MAX_PARTS], *b[MAX_PARTS];
-  int na = path_parts(from_dir, abuf, a, MAX_PARTS);
-  int nb = path_parts(to_dir, bbuf, b, MAX_PARTS);
-  if (na < 0 || nb < 0) return -1;
-  int common = 0;
-  while (common < na && common < nb && strcmp(a[common], b[common]) == 0) common++;
-  size_t len = 0;
-  out[0] = '\0';
-  /* up out of from_dir to the common ancestor, then down into to_dir */
-  for (int k = common; k < na; k++) {
-    if (len + 3 >= n) return -1;
-    memcpy(out + len, "../", 4);
-    len += 3;
-  }
-  for (int k = common; k <= nb; k++) {
-    const char *c = k < nb ? b[k] : file;
-    for (; *c; c++) {
-      unsigned char ch = (unsigned char)*c;
-      bool plain = (ch >= 'A' && ch <= 'Z') || (ch >= 'a' && ch <= 'z') ||
-                   (ch >= '0' && ch <= '9') || ch == '-' || ch == '.' || ch == '_' || ch == '~';
-      if (len + 4 >= n) return -1;
-      if (plain) out[len++] = (char)ch;
-      else len += (size_t)snprintf(out + len, n - len, "%%%02X", ch);
-    }
-    if (k < nb) {
-      if (len + 2 >= n) return -1;
-      out[len++] = '/';
-    }
-  }
-  out[len] = '\0';
-  return 0;
-}
-
-/* true if paths a and b name the same existing directory */
-static bool same_dir(const char *a, const char *b) {
-  struct stat sa, sb;
-  return stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
-         sa.st_ino == sb.st_ino;
-}
-
-/* ---- the command ---- */
-
-/* the columns case_figures and what it calls read (17 of 32 for the default observable;
+/* the columns report_case_figures and what it calls read (17 of 32 for the default observable;
    a 100 s run's column is 16 MB): t, T1, T2, h, the six phase-portrait DOFs y1 z1 thx1 y2 z2
    thx2 with their rates (dthx1 also gives the order spectrum's mean speed, dthx2 the speed
    panels), and the spectra's signal, chosen as spectrum_figures chooses it. Keep this list in
    step with them: a column left out is NULL in the series. Their count, each index once. */
-static size_t report_columns(const cJSON *analysis, int *cols) {
+size_t report_columns(const cJSON *analysis, int *cols) {
   static const char *const used[] = {"t",  "T1", "T2",   "h",   "y1",  "z1",    "thx1", "y2",
                                      "z2", "thx2", "dy1", "dz1", "dthx1", "dy2", "dz2", "dthx2"};
   const cJSON *obs = report_json_pointer(analysis, "/spectrum/observable");
@@ -1115,288 +939,3 @@ static size_t report_columns(const cJSON *analysis, int *cols) {
   return n;
 }
 
-int cmd_report(int argc, char **argv) {
-  const char *reportdir = NULL, *paper_file = NULL;
-  const cli_opt own[] = {{"--output", "-o", NULL, &reportdir, NULL, "a directory"},
-                         {"--paper-values", NULL, NULL, &paper_file, NULL, "a file"},
-                         {NULL, NULL, NULL, NULL, NULL, NULL}};
-  cli_args args;
-  int prc = cli_parse_args("report", argc, argv, 0, MAX_CASES, "OUTDIRs", own, NULL, &args);
-  if (prc == CLI_OK && args.npos == 0) prc = cli_usage_error("report", "no OUTDIR given");
-  const char *outdirs[MAX_CASES] = {NULL};
-  int ncases = 0;
-  for (int k = 0; k < args.npos && k < MAX_CASES; k++) outdirs[ncases++] = args.pos[k];
-  cli_args_free(&args);
-  if (prc != CLI_OK || ncases < 1) return prc == CLI_HELP_SHOWN ? CLI_OK : CLI_USAGE;
-
-  /* each directory once (the same one twice would give two sections under one name), and
-     -o a directory, not a file */
-  for (int k = 0; k < ncases; k++)
-    for (int j = 0; j < k; j++)
-      if (same_dir(outdirs[j], outdirs[k]))
-        return cli_usage_error("report", "%s: listed twice (as %s too); give each OUTDIR once",
-                               outdirs[k], outdirs[j]);
-  struct stat rst;
-  if (reportdir && stat(reportdir, &rst) == 0 && !S_ISDIR(rst.st_mode))
-    return cli_usage_error("report", "-o %s: exists and is not a directory", reportdir);
-
-  /* sweep directories (sweep.yaml) apart from the simulate OUTDIRs */
-  const char *sweepdirs[MAX_CASES] = {NULL};
-  int nsweeps = 0, nruns = 0;
-  for (int k = 0; k < ncases; k++) {
-    char p[2200];
-    snprintf(p, sizeof p, "%s/sweep.yaml", outdirs[k]);
-    if (is_file(p)) sweepdirs[nsweeps++] = outdirs[k];
-    else outdirs[nruns++] = outdirs[k];
-  }
-  /* one sweep alone: its bifurcation diagram, regime map and page */
-  if (nruns == 0) {
-    if (nsweeps > 1)
-      return cli_usage_error("report", "several sweep directories: give one SWEEPDIR alone, or "
-                             "the sweeps with simulate OUTDIRs (whose page then links them)");
-    if (!reportdir) reportdir = sweepdirs[0];
-    int st = report_sweep(sweepdirs[0], reportdir);
-    if (st == CLI_OK) printf("%s/index.html\n", reportdir);
-    return st;
-  }
-  /* runs, and sweeps beside them: the cases' page links each sweep's page (written into its
-     SWEEPDIR, as by `geardyn report SWEEPDIR`), which links back */
-  ncases = nruns;
-  if (!reportdir) reportdir = outdirs[0];
-  {
-    /* the cases' page never goes into a sweep directory: its index.html is the sweep's page */
-    char p[2200];
-    snprintf(p, sizeof p, "%s/sweep.yaml", reportdir);
-    if (is_file(p)) {
-      report_error("%s: is a sweep directory, whose index.html is the sweep's own page; give "
-                   "another -o REPORTDIR", reportdir);
-      return CLI_USAGE;
-    }
-  }
-  for (int j = 0; j < nsweeps; j++) {
-    char p[2200];
-    snprintf(p, sizeof p, "%s/sweep.csv", sweepdirs[j]);
-    if (!is_file(p)) {
-      report_error("%s: not a finished sweep (sweep.csv missing; try geardyn sweep --resume)",
-                   sweepdirs[j]);
-      return CLI_USAGE;
-    }
-    if (same_dir(reportdir, sweepdirs[j])) {
-      report_error("%s: is the sweep directory %s, whose own page is written there; give "
-                   "another -o REPORTDIR", reportdir, sweepdirs[j]);
-      return CLI_USAGE;
-    }
-  }
-
-  report_case *cases = calloc((size_t)ncases, sizeof *cases);
-  cJSON *paper = NULL, *owned_paper[MAX_CASES] = {NULL};
-  gd_series series[MAX_CASES], samples[MAX_CASES];
-  memset(series, 0, sizeof series);
-  memset(samples, 0, sizeof samples);
-  bool made_reportdir = false;
-  char stage[2200] = "";
-  if (!cases) {
-    report_error("out of memory");
-    return CLI_FAIL;
-  }
-  int exit_status = CLI_OK;
-  char msg[1400], path[2200];
-  /* everything is checked before any file is written: OUTDIRs, summaries, paper values */
-  for (int k = 0; k < ncases && exit_status == CLI_OK; k++) {
-    report_case *rc = &cases[k];
-    snprintf(rc->outdir, sizeof rc->outdir, "%s", outdirs[k]);
-    outdir_name(outdirs[k], rc->name, sizeof rc->name);
-    for (int j = 0; j < k; j++) {
-      if (strcmp(cases[j].name, rc->name) == 0) {
-        size_t len = strlen(rc->name);
-        snprintf(rc->name + (len < sizeof rc->name - 4 ? len : sizeof rc->name - 4), 4, "-%d", (k + 1) % 100);
-      }
-    }
-    snprintf(rc->figdir, sizeof rc->figdir, "figures/%s", rc->name);
-    if (!is_dir(outdirs[k])) {
-      if (access(outdirs[k], F_OK) == 0)
-        report_error("%s: not a directory (give the OUTDIR of geardyn simulate or sweep)",
-                     outdirs[k]);
-      else
-        report_error("%s: no such output directory (run geardyn simulate CASE -o %s first)",
-                     outdirs[k], outdirs[k]);
-      exit_status = CLI_USAGE;
-      break;
-    }
-    snprintf(path, sizeof path, "%s/summary.json", outdirs[k]);
-    if (!is_file(path)) {
-      report_error("%s: no summary.json: not an output directory of geardyn simulate (or the "
-                   "run has not finished)", outdirs[k]);
-      exit_status = CLI_USAGE;
-      break;
-    }
-    rc->summary = read_json(path, msg, sizeof msg);
-    if (!rc->summary) {
-      report_error("%s", msg);
-      exit_status = CLI_USAGE;
-      break;
-    }
-    char ts_h5[1100], ts_csv[1100];
-    snprintf(ts_h5, sizeof ts_h5, "%s/timeseries.h5", outdirs[k]);
-    snprintf(ts_csv, sizeof ts_csv, "%s/timeseries.csv", outdirs[k]);
-    if (!is_file(ts_h5) && !is_file(ts_csv)) {
-      report_error("%s: no timeseries.h5 or timeseries.csv", outdirs[k]);
-      exit_status = CLI_USAGE;
-      break;
-    }
-    /* analysis.json first: it names the spectra's observable, one of the columns read */
-    snprintf(path, sizeof path, "%s/analysis.json", outdirs[k]);
-    if (is_file(path)) {
-      rc->analysis = read_json(path, msg, sizeof msg);
-      if (!rc->analysis) report_warning("%s (its figures and values are skipped)", msg);
-    }
-    /* both series read now, the columns the figures use only: a damaged or truncated file
-       is refused before drawing */
-    int cols[GD_COLUMNS];
-    size_t ncols = report_columns(rc->analysis, cols);
-    gd_error serr = {0};
-    if (gd_series_read_columns(outdirs[k], "timeseries", cols, ncols, &series[k], &serr) !=
-            GD_OK ||
-        gd_series_read_columns(outdirs[k], "poincare", cols, ncols, &samples[k], &serr) !=
-            GD_OK) {
-      report_error("%s: %s", outdirs[k], serr.msg);
-      exit_status = CLI_USAGE;
-      break;
-    }
-  }
-  /* the paper's values: the file given, else OUTDIR/../paper-values/NAME.json (the case's
-     list alone), else OUTDIR/../paper-values.json (the map of every case) */
-  char paper_source[2200] = "";
-  if (exit_status == CLI_OK && paper_file) {
-    paper = read_json(paper_file, msg, sizeof msg);
-    if (!paper || !cJSON_IsObject(paper)) {
-      report_error("%s", paper ? "--paper-values: the file must hold one JSON object" : msg);
-      exit_status = CLI_USAGE;
-    } else {
-      snprintf(paper_source, sizeof paper_source, "%s", paper_file);
-    }
-  }
-  for (int k = 0; k < ncases && exit_status == CLI_OK; k++) {
-    report_case *rc = &cases[k];
-    if (paper_file) {
-      rc->paper = cJSON_GetObjectItemCaseSensitive(paper, rc->name);
-      continue;
-    }
-    snprintf(path, sizeof path, "%s/../paper-values/%s.json", rc->outdir, rc->name);
-    if (is_file(path)) {
-      owned_paper[k] = read_json(path, msg, sizeof msg);
-      if (owned_paper[k]) {
-        rc->paper = owned_paper[k];
-        snprintf(paper_source, sizeof paper_source, "%s", path);
-      } else {
-        report_warning("%s", msg);
-      }
-      continue;
-    }
-    snprintf(path, sizeof path, "%s/../paper-values.json", rc->outdir);
-    if (is_file(path)) {
-      owned_paper[k] = read_json(path, msg, sizeof msg);
-      if (owned_paper[k]) {
-        rc->paper = cJSON_GetObjectItemCaseSensitive(owned_paper[k], rc->name);
-        snprintf(paper_source, sizeof paper_source, "%s", path);
-      } else {
-        report_warning("%s", msg);
-      }
-    }
-  }
-
-  /* the report directory and the staging directory with one figure directory per case */
-  if (exit_status == CLI_OK) {
-    made_reportdir = !is_dir(reportdir);
-    snprintf(stage_name, sizeof stage_name, ".figures.tmp-%ld", (long)getpid());
-    snprintf(stage, sizeof stage, "%s/%s", reportdir, stage_name);
-    if (make_dirs(reportdir) != 0) {
-      report_error("%s: cannot create the report directory: %s", reportdir, strerror(errno));
-      exit_status = CLI_FAIL;
-      made_reportdir = false;
-      stage[0] = '\0';
-    }
-  }
-  for (int k = 0; k < ncases && exit_status == CLI_OK; k++) {
-    if (snprintf(path, sizeof path, "%s/%s", stage, cases[k].name) >= (int)sizeof path) {
-      report_error("%s/%s: path too long", stage, cases[k].name);
-      exit_status = CLI_FAIL;
-    } else if (make_dirs(path) != 0) {
-      report_error("%s: cannot create: %s", path, strerror(errno));
-      exit_status = CLI_FAIL;
-    }
-  }
-  /* figures into the staging directory */
-  for (int k = 0; k < ncases && exit_status == CLI_OK; k++) {
-    if (case_figures(reportdir, &cases[k], &series[k], &samples[k]) != 0) exit_status = CLI_FAIL;
-  }
-  /* every figure drawn: REPORTDIR/figures/NAME replaced by the staged one, then the page */
-  snprintf(path, sizeof path, "%s/figures", reportdir);
-  if (exit_status == CLI_OK && make_dirs(path) != 0) {
-    report_error("%s: cannot create: %s", path, strerror(errno));
-    exit_status = CLI_FAIL;
-  }
-  for (int k = 0; k < ncases && exit_status == CLI_OK; k++) {
-    char from[2400], to[2400];
-    snprintf(from, sizeof from, "%s/%s", stage, cases[k].name);
-    snprintf(to, sizeof to, "%s/%s", reportdir, cases[k].figdir);
-    if (remove_tree(to) != 0 || rename(from, to) != 0) {
-      report_error("%s: cannot replace: %s", to, strerror(errno));
-      exit_status = CLI_FAIL;
-    }
-  }
-  /* the sweeps' pages, each with a link back to this one; this one's links to them */
-  report_link *links = nsweeps ? calloc((size_t)nsweeps, sizeof *links) : NULL;
-  if (nsweeps && !links && exit_status == CLI_OK) {
-    report_error("out of memory");
-    exit_status = CLI_FAIL;
-  }
-  for (int j = 0; j < nsweeps && exit_status == CLI_OK; j++) {
-    report_link back;
-    memset(&back, 0, sizeof back);
-    snprintf(back.name, sizeof back.name, "geardyn report");
-    if (rel_href(sweepdirs[j], reportdir, "index.html", back.href, sizeof back.href) != 0 ||
-        rel_href(reportdir, sweepdirs[j], "index.html", links[j].href,
-                 sizeof links[j].href) != 0) {
-      report_error("%s: cannot link it from %s: %s", sweepdirs[j], reportdir,
-                   errno ? strerror(errno) : "path too long");
-      exit_status = CLI_FAIL;
-      break;
-    }
-    outdir_name(sweepdirs[j], links[j].name, sizeof links[j].name);
-    snprintf(links[j].dir, sizeof links[j].dir, "%s", sweepdirs[j]);
-    int st = report_sweep_linked(sweepdirs[j], sweepdirs[j], &back);
-    if (st != CLI_OK) exit_status = st;
-    else printf("%s/index.html\n", sweepdirs[j]);
-  }
-  if (exit_status == CLI_OK) {
-    if (report_html_write_links(reportdir, cases, ncases, paper_source, links, nsweeps, msg,
-                                sizeof msg) != 0) {
-      report_error("%s", msg);
-      exit_status = CLI_FAIL;
-    } else {
-      int nfig = 0;
-      for (int k = 0; k < ncases; k++) nfig += cases[k].nfigures;
-      fprintf(stderr, "geardyn: report: %d figures (PNG and SVG) for %d case%s\n", nfig, ncases,
-              ncases == 1 ? "" : "s");
-      printf("%s/index.html\n", reportdir);
-    }
-  }
-  /* cleanup: the staging directory always; on failure the report directory if this run made it */
-  if (stage[0]) remove_tree(stage);
-  if (exit_status != CLI_OK && made_reportdir) remove_tree(reportdir);
-  for (int k = 0; k < MAX_CASES; k++) {
-    gd_series_free(&series[k]);
-    gd_series_free(&samples[k]);
-  }
-  for (int k = 0; k < ncases; k++) {
-    cJSON_Delete(cases[k].summary);
-    cJSON_Delete(cases[k].analysis);
-    cJSON_Delete(cases[k].derived);
-    cJSON_Delete(owned_paper[k]);
-  }
-  cJSON_Delete(paper);
-  free(cases);
-  free(links);
-  return exit_status;
-}

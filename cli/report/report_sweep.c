@@ -1,5 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* report_sweep.c: PLplot figures of a sweep: the bifurcation diagram and the regime map */
+/* report_sweep.c: a sweep's page: the bifurcation diagram and the regime map (PLplot), from
+   its tables as gd_sweep_table_read reads them */
 #define _POSIX_C_SOURCE 200809L
 
 #include <errno.h>
@@ -8,75 +9,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "cli.h"
-#include "plot.h"
-#include "report_links.h"
-#include "report_sweep.h"
-
-/* a CSV file of numbers and words, split in place */
-typedef struct table {
-  char *text;
-  size_t rows, cols;
-  char **cell;  /* rows x cols, row 0 is the header */
-} table;
-
-static void table_free(table *t) {
-  free(t->text);
-  free(t->cell);
-  memset(t, 0, sizeof *t);
-}
-
-/* read dir/name; every row must have as many fields as the header */
-static int table_read(const char *dir, const char *name, table *t) {
-  memset(t, 0, sizeof *t);
-  char path[2048];
-  snprintf(path, sizeof path, "%s/%s", dir, name);
-  FILE *f = fopen(path, "rb");
-  if (!f) return -1;
-  fseek(f, 0, SEEK_END);
-  long n = ftell(f);
-  fseek(f, 0, SEEK_SET);
-  t->text = malloc((size_t)n + 1);
-  size_t got = t->text ? fread(t->text, 1, (size_t)n, f) : 0;
-  fclose(f);
-  if (!t->text) return -1;
-  t->text[got] = '\0';
-  /* count rows and header fields */
-  size_t lines = 0;
-  for (size_t i = 0; i < got; i++) lines += t->text[i] == '\n';
-  char *nl = strchr(t->text, '\n');
-  if (!nl) return -1;
-  t->cols = 1;
-  for (char *p = t->text; p < nl; p++) t->cols += *p == ',';
-  t->cell = calloc(lines * t->cols, sizeof *t->cell);
-  if (!t->cell) return -1;
-  char *p = t->text;
-  for (size_t r = 0; r < lines; r++) {
-    char *e = strchr(p, '\n');
-    if (!e) break;
-    *e = '\0';
-    size_t c = 0;
-    for (char *s = p;; c++) {
-      char *comma = strchr(s, ',');
-      if (c < t->cols) t->cell[r * t->cols + c] = s;
-      if (!comma) break;
-      *comma = '\0';
-      s = comma + 1;
-    }
-    if (c + 1 != t->cols) return -1;
-    t->rows++;
-    p = e + 1;
-  }
-  return 0;
-}
-
-static int table_col(const table *t, const char *name) {
-  for (size_t c = 0; c < t->cols; c++)
-    if (strcmp(t->cell[c], name) == 0) return (int)c;
-  return -1;
-}
+#include "report.h"
 
 /* regime classes and their PLplot colours (cmap0 indices) */
 static const char *const class_name[] = {"periodic-1", "periodic-N", "quasi-periodic",
@@ -123,20 +58,35 @@ static void limits(const double *v, size_t n, double *lo, double *hi) {
   *hi += pad;
 }
 
+/* the index of observable name among gd_sweep_obs_name's, -1 if none */
+static int obs_index(const char *name) {
+  for (int o = 0; o < GD_SWEEP_NOBS; o++)
+    if (strcmp(gd_sweep_obs_name(o), name) == 0) return o;
+  return -1;
+}
+
+/* 0 up or independent, 1 down */
+static int branch_index(const char *branch) { return strcmp(branch, "down") == 0; }
+
 /* bifurcation diagram: p of every Poincaré sample against the first parameter */
-static int draw_bifurcation(const table *pc, const char *key, const char *dir) {
-  int cx = table_col(pc, key), cy = table_col(pc, "p[m]"), cb = table_col(pc, "branch");
-  if (cx < 0 || cy < 0 || cb < 0) return -1;
-  size_t n = pc->rows - 1;
+static int draw_bifurcation(const gd_sweep_table *t, const char *dir) {
+  int op = obs_index("p");
+  if (op < 0) return -1;
+  const char *key = t->key[0];
+  size_t n = t->nsamples;
   double *x = calloc(n ? n : 1, sizeof *x), *y = calloc(n ? n : 1, sizeof *y);
+  int *down = calloc(n ? n : 1, sizeof *down);
   PLFLT *px = malloc((n ? n : 1) * sizeof *px), *py = malloc((n ? n : 1) * sizeof *py);
-  if (!x || !y || !px || !py) {
-    free(x), free(y), free(px), free(py);
+  if (!x || !y || !down || !px || !py) {
+    free(x), free(y), free(down), free(px), free(py);
     return -1;
   }
   for (size_t i = 0; i < n; i++) {
-    x[i] = strtod(pc->cell[(i + 1) * pc->cols + (size_t)cx], NULL);
-    y[i] = 1e6 * strtod(pc->cell[(i + 1) * pc->cols + (size_t)cy], NULL);  /* um */
+    const gd_sweep_table_row *r = &t->rows[t->samples[i].row];
+    x[i] = r->value[0];
+    y[i] = 1e6 * t->samples[i].obs[op];  /* um */
+    /* up / independent 0, down 1 */
+    down[i] = branch_index(r->branch);
   }
   double x0, x1, y0, y1;
   limits(x, n, &x0, &x1);
@@ -155,8 +105,8 @@ static int draw_bifurcation(const table *pc, const char *key, const char *dir) {
     for (int b = 0; b < 3; b++) {
       size_t m = 0;
       for (size_t i = 0; i < n; i++) {
-        const char *bn = pc->cell[(i + 1) * pc->cols + (size_t)cb];
-        int which = strcmp(bn, "down") == 0 ? 1 : strcmp(bn, "up") == 0 ? 0 : 2;
+        const char *bn = t->rows[t->samples[i].row].branch;
+        int which = down[i] ? 1 : strcmp(bn, "up") == 0 ? 0 : 2;
         if (which != b) continue;
         px[m] = x[i];
         py[m] = y[i];
@@ -171,16 +121,37 @@ static int draw_bifurcation(const table *pc, const char *key, const char *dir) {
     plcol0(15);
     plend();
   }
-  free(x), free(y), free(px), free(py);
+  free(x), free(y), free(down), free(px), free(py);
   return 0;
 }
 
+/* the regime map's legend: one class per line right of the box, a filled swatch in its
+   colour and the name in black; pllegend measures the text, so labels never overlap */
+static void regime_legend(void) {
+  plcol0(15);
+  PLINT lopt[NCLASS], tcol[NCLASS], bcol[NCLASS], bpat[NCLASS];
+  PLFLT bscale[NCLASS], bwidth[NCLASS];
+  for (int c = 0; c < NCLASS; c++) {
+    lopt[c] = PL_LEGEND_COLOR_BOX;
+    tcol[c] = 15;
+    bcol[c] = class_color[c];
+    bpat[c] = 0;
+    bscale[c] = 0.8;
+    bwidth[c] = 1.0;
+  }
+  PLFLT lw, lh;
+  pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+           PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.02, 0.0, 0.03, 0, 15,
+           1, NCLASS, 1, NCLASS, lopt, 1.0, 0.9, 2.0, 0.0, tcol,
+           (const char *const *)class_name, bcol, bpat, bscale, bwidth, NULL, NULL, NULL,
+           NULL, NULL, NULL, NULL);
+}
+
 /* regime map: coloured cells over the first two parameters (or parameter x branch) */
-static int draw_regime_map(const table *sw, int nparams, const char *const *keys, const char *dir) {
-  int cr = table_col(sw, "regime"), cb = table_col(sw, "branch");
-  int c0 = table_col(sw, keys[0]), c1 = nparams > 1 ? table_col(sw, keys[1]) : -1;
-  if (cr < 0 || cb < 0 || c0 < 0) return -1;
-  size_t n = sw->rows - 1;
+static int draw_regime_map(const gd_sweep_table *t, const char *dir) {
+  const char *const keys[2] = {t->key[0], t->nparams > 1 ? t->key[1] : NULL};
+  bool two = t->nparams > 1;
+  size_t n = t->nrows;
   double *x = calloc(n ? n : 1, sizeof *x), *y = calloc(n ? n : 1, sizeof *y);
   int *k = malloc((n ? n : 1) * sizeof *k);
   if (!x || !y || !k) {
@@ -188,10 +159,10 @@ static int draw_regime_map(const table *sw, int nparams, const char *const *keys
     return -1;
   }
   for (size_t i = 0; i < n; i++) {
-    const char *const *row = (const char *const *)&sw->cell[(i + 1) * sw->cols];
-    x[i] = strtod(row[c0], NULL);
-    y[i] = c1 >= 0 ? strtod(row[c1], NULL) : (strcmp(row[cb], "down") == 0 ? 1.0 : 0.0);
-    k[i] = regime_class(row[cr]);
+    const gd_sweep_table_row *r = &t->rows[i];
+    x[i] = r->value[0];
+    y[i] = two ? r->value[1] : (double)branch_index(r->branch);
+    k[i] = regime_class(r->regime);
   }
   /* cell sizes from the distinct values */
   double x0, x1, y0, y1;
@@ -205,7 +176,7 @@ static int draw_regime_map(const table *sw, int nparams, const char *const *keys
       if (ay > 0 && ay < dy) dy = ay;
     }
   if (!isfinite(dx)) dx = (x1 - x0) / 10;
-  if (!isfinite(dy)) dy = c1 >= 0 ? (y1 - y0) / 10 : 1.0;
+  if (!isfinite(dy)) dy = two ? (y1 - y0) / 10 : 1.0;
   static const char *const devs[2][2] = {{"pngcairo", "png"}, {"svgcairo", "svg"}};
   for (int d = 0; d < 2; d++) {
     char path[2048];
@@ -213,41 +184,23 @@ static int draw_regime_map(const table *sw, int nparams, const char *const *keys
     fig_begin(devs[d][0], path);
     for (int c = 0; c < NCLASS; c++)
       plscol0(class_color[c], class_rgb[c][0], class_rgb[c][1], class_rgb[c][2]);
-    double ylo = c1 >= 0 ? y0 - 0.5 * dy : -0.6, yhi = c1 >= 0 ? y1 + 0.5 * dy : 1.6;
+    double ylo = two ? y0 - 0.5 * dy : -0.6, yhi = two ? y1 + 0.5 * dy : 1.6;
     /* plenv's box (axes "bcnst") in a viewport that leaves the right quarter for the legend */
     pladv(0);
     plvpor(0.10, 0.74, 0.12, 0.90);
     plwind(x0 - 0.5 * dx, x1 + 0.5 * dx, ylo, yhi);
     plbox("bcnst", 0.0, 0, "bcnstv", 0.0, 0);
-    pllab(keys[0], c1 >= 0 ? keys[1] : "branch (0 up / independent, 1 down)",
+    pllab(keys[0], two ? keys[1] : "branch (0 up / independent, 1 down)",
           "Regime map");
     for (size_t i = 0; i < n; i++) {
       /* a 2-D map shows the first branch (up or independent) */
-      if (c1 >= 0 && strcmp(sw->cell[(i + 1) * sw->cols + (size_t)cb], "down") == 0) continue;
+      if (two && branch_index(t->rows[i].branch)) continue;
       PLFLT cx[4] = {x[i] - 0.5 * dx, x[i] + 0.5 * dx, x[i] + 0.5 * dx, x[i] - 0.5 * dx};
       PLFLT cy[4] = {y[i] - 0.45 * dy, y[i] - 0.45 * dy, y[i] + 0.45 * dy, y[i] + 0.45 * dy};
       plcol0(class_color[k[i]]);
       plfill(4, cx, cy);
     }
-    /* the legend: one class per line right of the box, a filled swatch in its colour and
-       the name in black; pllegend measures the text, so labels never overlap */
-    plcol0(15);
-    PLINT lopt[NCLASS], tcol[NCLASS], bcol[NCLASS], bpat[NCLASS];
-    PLFLT bscale[NCLASS], bwidth[NCLASS];
-    for (int c = 0; c < NCLASS; c++) {
-      lopt[c] = PL_LEGEND_COLOR_BOX;
-      tcol[c] = 15;
-      bcol[c] = class_color[c];
-      bpat[c] = 0;
-      bscale[c] = 0.8;
-      bwidth[c] = 1.0;
-    }
-    PLFLT lw, lh;
-    pllegend(&lw, &lh, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_RIGHT | PL_POSITION_OUTSIDE | PL_POSITION_VIEWPORT, 0.02, 0.0, 0.03, 0, 15,
-             1, NCLASS, 1, NCLASS, lopt, 1.0, 0.9, 2.0, 0.0, tcol,
-             (const char *const *)class_name, bcol, bpat, bscale, bwidth, NULL, NULL, NULL,
-             NULL, NULL, NULL, NULL);
+    regime_legend();
     plcol0(15);
     plend();
   }
@@ -257,8 +210,8 @@ static int draw_regime_map(const table *sw, int nparams, const char *const *keys
 
 /* reportdir/index.html: the sweep's grid and its two figures (PNG shown, SVG linked),
    written to a temporary file and renamed so that a reader never sees half a page */
-static int write_page(const char *sweepdir, const char *reportdir, const table *sw, int np,
-                      const char *const *keys, const report_link *back) {
+static int write_page(const char *sweepdir, const char *reportdir, const gd_sweep_table *t,
+                      const report_link *back) {
   char path[2048], tmp[2100];
   snprintf(path, sizeof path, "%s/index.html", reportdir);
   snprintf(tmp, sizeof tmp, "%s/index.html.tmp", reportdir);
@@ -280,10 +233,10 @@ static int write_page(const char *sweepdir, const char *reportdir, const table *
     fputs("</a></p>\n", f);
   }
   fputs("<p>", f);
-  fprintf(f, "%zu rows over ", sw->rows - 1);
-  for (int j = 0; j < np; j++) {
+  fprintf(f, "%zu rows over ", t->nrows);
+  for (size_t j = 0; j < t->nparams; j++) {
     fputs(j ? ", <code>" : "<code>", f);
-    report_html_text(f, keys[j]);
+    report_html_text(f, t->key[j]);
     fputs("</code>", f);
   }
   fputs(" (grid order: the first parameter varies fastest; tables in sweep.csv, sweep.h5 and "
@@ -307,50 +260,40 @@ static int write_page(const char *sweepdir, const char *reportdir, const table *
   return 0;
 }
 
-int report_sweep(const char *sweepdir, const char *reportdir) {
-  return report_sweep_linked(sweepdir, reportdir, NULL);
+/* the sweep's tables, refused (CLI_USAGE, after printing why) when not finished */
+static int read_tables(const char *sweepdir, gd_sweep_table *t) {
+  char path[2200];
+  snprintf(path, sizeof path, "%s/sweep.csv", sweepdir);
+  gd_error err = {0};
+  if (!report_is_file(path) || gd_sweep_table_read(sweepdir, t, &err) != GD_OK || t->nrows == 0) {
+    if (err.code) cli_error("%s", err.msg);
+    else cli_error("%s: not a finished sweep (sweep.csv missing or empty; try geardyn sweep "
+                   "--resume)", sweepdir);
+    gd_sweep_table_free(t);
+    return CLI_USAGE;
+  }
+  return CLI_OK;
 }
 
-int report_sweep_linked(const char *sweepdir, const char *reportdir, const report_link *back) {
-  table sw, pc;
-  if (table_read(sweepdir, "sweep.csv", &sw) != 0 || sw.rows < 2) {
-    table_free(&sw);
-    cli_error("%s: not a finished sweep (sweep.csv missing or empty; try geardyn sweep --resume)",
-              sweepdir);
-    return CLI_USAGE;
-  }
-  if (table_read(sweepdir, "poincare.csv", &pc) != 0) {
-    table_free(&sw);
-    table_free(&pc);
-    cli_error("%s: poincare.csv missing or malformed", sweepdir);
-    return CLI_USAGE;
-  }
-  /* the parameter keys: the header fields between "branch" and "status" */
-  const char *keys[8];
-  int np = 0;
-  for (size_t c = 3; c < sw.cols && np < 8 && strcmp(sw.cell[c], "status") != 0; c++)
-    keys[np++] = sw.cell[c];
-  if (np < 1) {
-    table_free(&sw);
-    table_free(&pc);
-    cli_error("%s: sweep.csv names no parameter", sweepdir);
-    return CLI_USAGE;
-  }
-  if (mkdir(reportdir, 0777) != 0 && errno != EEXIST) {
-    cli_error("%s: cannot create: %s", reportdir, strerror(errno));
-    table_free(&sw);
-    table_free(&pc);
+int report_sweep(const char *sweepdir, const char *reportdir, const report_link *back) {
+  gd_sweep_table t;
+  memset(&t, 0, sizeof t);
+  int st = read_tables(sweepdir, &t);
+  if (st != CLI_OK) return st;
+  gd_error err = {0};
+  if (gd_fs_make_dirs(reportdir, &err) != GD_OK) {
+    cli_error("%s", err.msg);
+    gd_sweep_table_free(&t);
     return CLI_FAIL;
   }
-  int rc = draw_bifurcation(&pc, keys[0], reportdir);
-  if (rc == 0) rc = draw_regime_map(&sw, np, keys, reportdir);
+  int rc = draw_bifurcation(&t, reportdir);
+  if (rc == 0) rc = draw_regime_map(&t, reportdir);
   if (rc) {
-    cli_error("%s: the sweep tables lack the expected columns", sweepdir);
-  } else if (write_page(sweepdir, reportdir, &sw, np, keys, back) != 0) {
+    cli_error("%s: out of memory for the sweep's figures", sweepdir);
+  } else if (write_page(sweepdir, reportdir, &t, back) != 0) {
     cli_error("%s/index.html: cannot write: %s", reportdir, strerror(errno));
     rc = -1;
   }
-  table_free(&sw);
-  table_free(&pc);
+  gd_sweep_table_free(&t);
   return rc ? CLI_FAIL : CLI_OK;
 }

@@ -1,0 +1,84 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* plot.h: small PLplot helpers of the report (figures, axes with units, series, legends) */
+#ifndef GEARDYN_CLI_PLOT_H_
+#define GEARDYN_CLI_PLOT_H_
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "decimate.h"
+
+/* colours of the report, cmap0 indices set up by plot_figure */
+enum plot_colour {
+  PLOT_WHITE = 0,
+  PLOT_BLACK,
+  PLOT_DARKBLUE,
+  PLOT_LIGHTBLUE,
+  PLOT_RED,
+  PLOT_GREY,
+  PLOT_ORANGE,
+  PLOT_GREEN,
+  PLOT_GRID,     /* light grey grid lines */
+  PLOT_SHADE,    /* pale band behind data (pairs in contact, steady window) */
+  PLOT_PURPLE,
+  PLOT_NCOLOURS
+};
+
+/* draws the content of one figure; called once per output format */
+typedef void (*plot_draw_fn)(void *ctx);
+
+/* write BASE.png (width x height pixels, pngcairo) and BASE.svg (svgcairo) by running draw
+   once for each; each file is written under a temporary name and renamed, so a reader never
+   sees half a figure. Returns 0, or -1 with a message in msg. Never prints to stdout. */
+int plot_figure(const char *base, int width, int height, plot_draw_fn draw, void *ctx, char *msg,
+                size_t msgsz);
+
+/* viewport of panel (row, col) in a rows x cols grid of the page, leaving room for the
+   axis labels and for a page title above the panels */
+void plot_panel(int row, int col, int rows, int cols);
+
+/* one axes frame: window, grid, box, numeric labels, axis labels and title */
+typedef struct plot_axes {
+  double xmin, xmax, ymin, ymax;  /* window, in display units */
+  const char *xlabel, *ylabel, *title;
+} plot_axes;
+void plot_axes_draw(const plot_axes *ax);
+
+/* a title over the whole page */
+void plot_page_title(const char *title);
+
+/* a polyline of n points, each coordinate mapped (v - off) * factor; converted in chunks,
+   so it allocates nothing */
+void plot_line(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
+               plot_unit uy, double yoff, int colour, double width);
+
+/* n dots (filled circles of the given size, 1 = default) */
+void plot_points(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
+                 plot_unit uy, double yoff, int colour, double size);
+
+/* vertical stems from y = base to each point (a line spectrum) */
+void plot_stems(size_t n, const double *x, const double *y, double base, int colour,
+                double width);
+
+/* a filled rectangle in display coordinates (bands behind the data) */
+void plot_rect(double x0, double x1, double y0, double y1, int colour);
+
+/* legend in a corner of the current panel (corner 0 top right, 1 top left, 2 bottom right,
+   3 bottom left); kind 0 = line, 1 = dots, 2 = filled box */
+typedef struct plot_legend_entry {
+  const char *text;
+  int colour;
+  int kind;
+} plot_legend_entry;
+void plot_legend(size_t n, const plot_legend_entry *e, int corner);
+
+/* text at a fraction (fx, fy) of the current panel's window, left-justified */
+void plot_note(double fx, double fy, const char *text);
+
+/* draw the runs of n entries (as plot_path_decimate writes them) as polylines */
+void plot_runs(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
+               plot_unit uy, double yoff, int colour, double width);
+
+#endif
