@@ -1,0 +1,570 @@
+/* SPDX-License-Identifier: GPL-3.0-or-later */
+/* report_figures.c: the figures of one case: the whole run and its steady-state zoom, the
+   phase portraits and the mesh stiffness here, the spectra and the Lyapunov convergence in
+   report_spectra.c */
+#define _POSIX_C_SOURCE 200809L
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <plplot.h>
+
+#include "cli.h"
+#include "figures.h"
+
+/* decimation grid of the phase portraits: cells per pixel of the panel */
+#define PHASE_CELLS_PER_PIXEL 2.0
+/* a cell counts as covered after this many kept segments through it: the lines are thin
+   (0.6) and antialiased, so a pixel crossed once is drawn only partly; a region the
+   trajectory fills reads as solid in the full figure because many passes stack up there,
+   and four passes per half-pixel cell reproduce that (1 - (1 - a)^8 per pixel) */
+#define PHASE_DEPTH 4
+
+int report_column(const char *name) {
+  for (int i = 0; i < GD_COLUMNS; i++) {
+    const char *c = gd_column_name(i);
+    if (c && strcmp(c, name) == 0) return i;
+  }
+  return -1;
+}
+
+/* first row with t >= t0 (binary search, t increasing) */
+static size_t row_at(const gd_series *s, int ct, double t0) {
+  size_t lo = 0, hi = s->n;
+  while (lo < hi) {
+    size_t mid = lo + (hi - lo) / 2;
+    if (s->col[ct][mid] < t0)
+      lo = mid + 1;
+    else
+      hi = mid;
+  }
+  return lo;
+}
+
+/* the steady-state window of five load-torque oscillations: rising edges of T2 grouped into
+   oscillations (edges closer than 0.6 drive period belong to one burst of the relay's
+   chatter, which the literal law produces at the step rate); when T2 chatters without
+   pause, five drive-torque periods; without a known period, 3 % of the run */
+static void find_zoom(case_data *d) {
+  const double *t = d->ts.col[d->c_t], *T2 = d->ts.col[d->c_T2];
+  size_t n = d->ts.n;
+  /* the last six starts of an oscillation, at the end of the run where it is most settled */
+  double starts[6];
+  int nstarts = 0;
+  double last_edge = -INFINITY, gap = d->period_T > 0 ? 0.6 * d->period_T : 0.0;
+  if (gap == 0.0) gap = 0.002 * (d->t1 - d->t0);
+  for (size_t i = d->i_ss + 1; i < n; i++) {
+    double tol = 1e-9 * (fabs(T2[i]) + fabs(T2[i - 1])) + 1e-12;
+    if (T2[i] > T2[i - 1] + tol) {
+      if (t[i] - last_edge > gap) {
+        if (nstarts == 6) {
+          memmove(starts, starts + 1, 5 * sizeof starts[0]);
+          nstarts = 5;
+        }
+        starts[nstarts++] = t[i];
+      }
+      last_edge = t[i];
+    }
+  }
+  if (nstarts >= 6) {
+    double mean = (starts[5] - starts[0]) / 5.0;
+    d->zoom0 = starts[0] - 0.1 * mean;
+    d->zoom1 = starts[5] + 0.1 * mean;
+    d->zoom_how = "five load-torque oscillations (from the rises of T2)";
+  } else if (d->period_T > 0 && 5 * d->period_T < d->t1 - d->ss_from) {
+    d->zoom0 = d->t1 - 5 * d->period_T;
+    d->zoom1 = d->t1;
+    d->zoom_how = "five drive-torque periods (T2 switches without distinct oscillations)";
+  } else {
+    d->zoom0 = fmax(d->ss_from, d->t1 - 0.03 * (d->t1 - d->t0));
+    d->zoom1 = d->t1;
+    d->zoom_how = "a short window (no load-torque oscillations found)";
+  }
+  if (d->zoom0 < d->t0) d->zoom0 = d->t0;
+  if (d->zoom1 > d->t1) d->zoom1 = d->t1;
+}
+
+/* ---- figure: whole run, and the steady-state zoom (paper Figs 3, 4, 11, 12) ---- */
+
+typedef struct series_fig {
+  case_data *d;
+  bool zoom;          /* the steady-state zoom instead of the whole run */
+  char title[256];
+} series_fig;
+
+/* one time-series panel over [x0, x1] of column y (abs: |y|), decimated by min/max */
+static void time_panel(case_data *d, int row, int rows, const double *y, const char *si,
+                       const char *name, double x0, double x1, const char *title,
+                       double limit, bool shade_ss) {
+  const double *t = d->ts.col[d->c_t];
+  size_t m = plot_decimate_minmax(d->ts.n, t, y, x0, x1, PLOT_COLUMNS, d->dx, d->dy);
+  double vmin = INFINITY, vmax = -INFINITY;
+  for (size_t k = 0; k < m; k++) {
+    vmin = fmin(vmin, d->dy[k]);
+    vmax = fmax(vmax, d->dy[k]);
+  }
+  if (limit > 0) {
+    vmin = fmin(vmin, limit);
+    vmax = fmax(vmax, limit);
+  }
+  /* a signal that varies by less than 1e-3 of its size is shown less a round offset, or
+     five-digit tick labels could not tell its values apart */
+  double off = 0.0, amax = fmax(fabs(vmin), fabs(vmax)), span = vmax - vmin;
+  if (m > 0 && span > 0 && span < 1e-3 * amax) {
+    double q = pow(10.0, floor(log10(span)));
+    off = q * round(0.5 * (vmin + vmax) / q);
+    amax = fmax(fabs(vmin - off), fabs(vmax - off));
+  }
+  plot_unit uy = plot_unit_for(si, amax), ux = {1.0, "s"};
+  double lo, hi;
+  plot_range(d->dy, 0, m, uy, off, &lo, &hi);
+  if (limit > 0 && (limit - off) * uy.factor > hi) hi = (limit - off) * uy.factor + 0.02 * (hi - lo);
+  char ylabel[160];
+  if (off != 0.0)
+    snprintf(ylabel, sizeof ylabel, "%s − %.10g [%s]", name, off, uy.label);
+  else
+    snprintf(ylabel, sizeof ylabel, "%s [%s]", name, uy.label);
+  plot_panel(row, 0, rows, 1);
+  plot_axes xa = {x0, x1, lo, hi, row == rows - 1 ? "time t [s]" : NULL, ylabel, title};
+  /* the steady-state window, shaded behind the grid and the data */
+  plwind(x0, x1, lo, hi);
+  if (shade_ss && d->ss_from < x1) plot_rect(d->ss_from > x0 ? d->ss_from : x0, x1, lo, hi, PLOT_SHADE);
+  plot_axes_draw(&xa);
+  plot_line(m, d->dx, ux, 0.0, d->dy, uy, off, PLOT_DARKBLUE, 1.2);
+  if (limit > 0) {
+    double lx[2] = {x0, x1}, ly[2] = {limit, limit};
+    pllsty(2);
+    plot_line(2, lx, ux, 0.0, ly, uy, off, PLOT_RED, 1.2);
+    pllsty(1);
+  }
+}
+
+static void draw_series(void *ctx) {
+  series_fig *f = ctx;
+  case_data *d = f->d;
+  plot_page_title(f->title);
+  double x0 = f->zoom ? d->zoom0 : d->t0, x1 = f->zoom ? d->zoom1 : d->t1;
+  const double *T1 = d->ts.col[d->c_T1], *T2 = d->ts.col[d->c_T2], *h = d->ts.col[d->c_h];
+  const double *w = d->work;
+  int rows = f->zoom ? 3 : 4, r = 0;
+  bool shade = !f->zoom;
+  if (!f->zoom)
+    time_panel(d, r++, rows, T1, "N·m", "drive torque T#d1#u", x0, x1,
+               "(a) drive torque (shaded: the steady-state window analysed)", 0, shade);
+  time_panel(d, r, rows, T2, "N·m", "load torque T#d2#u", x0, x1, f->zoom ? "(a) load torque" : "(b) load torque", 0, shade);
+  r++;
+  time_panel(d, r++, rows, w, "rad/s", "|dθ#dx2#u/dt|", x0, x1,
+             f->zoom ? "(b) driven gear speed (red dashes: the load controller's limit)"
+                     : "(c) driven gear speed (red dashes: the load controller's limit)",
+             d->speed_limit, shade);
+  time_panel(d, r++, rows, h, "m", "h[p(t)]", x0, x1,
+             f->zoom ? "(c) line-of-action displacement h[p(t)] (0: teeth out of contact)"
+                     : "(d) line-of-action displacement h[p(t)]",
+             0, shade);
+}
+
+/* ---- figure: phase portrait of one DOF (paper Figs 5-10, 13-18) ---- */
+
+typedef struct phase_fig {
+  case_data *d;
+  int cq, cv;           /* columns of the displacement and the velocity */
+  bool rotation;        /* thx: rate minus its mean */
+  double vmean;         /* mean rate over the steady state (rotation only) */
+  char title[256], xname[96], yname[96];
+  double seg;           /* s, the light-blue segment */
+} phase_fig;
+
+static void draw_phase(void *ctx) {
+  phase_fig *f = ctx;
+  case_data *d = f->d;
+  const double *q = d->ts.col[f->cq], *v = d->ts.col[f->cv];
+  size_t i0 = d->i_ss, i1 = d->ts.n;
+  double voff = f->rotation ? f->vmean : 0.0;
+  /* display units from the steady-state extremes */
+  double qa = 0, va = 0;
+  for (size_t i = i0; i < i1; i++) {
+    if (fabs(q[i]) > qa) qa = fabs(q[i]);
+    if (fabs(v[i] - voff) > va) va = fabs(v[i] - voff);
+  }
+  plot_unit uq = plot_unit_for(f->rotation ? "rad" : "m", qa);
+  plot_unit uv = plot_unit_for(f->rotation ? "rad/s" : "m/s", va);
+  double xlo, xhi, ylo, yhi;
+  plot_range(q, i0, i1, uq, 0.0, &xlo, &xhi);
+  plot_range(v, i0, i1, uv, voff, &ylo, &yhi);
+  /* room for the legend above the trajectory */
+  yhi += 0.18 * (yhi - ylo);
+  char xl[160], yl[160];
+  snprintf(xl, sizeof xl, "%s [%s]", f->xname, uq.label);
+  snprintf(yl, sizeof yl, "%s [%s]", f->yname, uv.label);
+  plot_page_title(f->title);
+  plot_panel(0, 0, 1, 1);
+  plot_axes ax = {xlo, xhi, ylo, yhi, xl, yl, NULL};
+  plot_axes_draw(&ax);
+  /* the steady-state trajectory and the Poincaré dots, decimated to what a grid of two cells
+     per pixel of the panel can show (retraced cycles and filled regions cost only the cells
+     they cover); the same points go into the PNG and the SVG */
+  PLFLT vx0, vx1, vy0, vy1;
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  int nx = (int)ceil(PHASE_CELLS_PER_PIXEL * (vx1 - vx0) * FIG_W);
+  int ny = (int)ceil(PHASE_CELLS_PER_PIXEL * (vy1 - vy0) * FIG_H);
+  /* the window in SI units, as the data are */
+  double wx0 = xlo / uq.factor, wx1 = xhi / uq.factor;
+  double wy0 = ylo / uv.factor + voff, wy1 = yhi / uv.factor + voff;
+  plot_path path;
+  size_t cap = 4 * PLOT_COLUMNS;
+  if (plot_path_init(&path, wx0, wx1, wy0, wy1, nx, ny, PHASE_DEPTH, i1 - i0) == 0) {
+    while (!path.done) {
+      size_t m = plot_path_decimate(&path, i1 - i0, q + i0, v + i0, d->dx, d->dy, cap);
+      plot_runs(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_DARKBLUE, 0.6);
+    }
+    plot_path_free(&path);
+  } else {
+    plot_line(i1 - i0, q + i0, uq, 0.0, v + i0, uv, voff, PLOT_DARKBLUE, 0.6);
+  }
+  /* the last 0.1 s of the run, over the whole trajectory */
+  size_t j0 = row_at(&d->ts, d->c_t, d->t1 - f->seg);
+  if (j0 < i0) j0 = i0;
+  plot_line(i1 - j0, q + j0, uq, 0.0, v + j0, uv, voff, PLOT_LIGHTBLUE, 1.3);
+  /* the Poincaré samples: one dot per cell (a dot covers several cells) */
+  if (d->pc.n > 0) {
+    const double *pq = d->pc.col[f->cq], *pv = d->pc.col[f->cv];
+    if (plot_path_init(&path, wx0, wx1, wy0, wy1, nx, ny, PHASE_DEPTH, 0) == 0) {
+      for (size_t k = 0; k < d->pc.n; k += cap) {
+        size_t len = d->pc.n - k < cap ? d->pc.n - k : cap;
+        size_t m = plot_path_points(&path, len, pq + k, pv + k, d->dx, d->dy);
+        plot_points(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_BLACK, 0.9);
+      }
+      plot_path_free(&path);
+    } else {
+      plot_points(d->pc.n, pq, uq, 0.0, pv, uv, voff, PLOT_BLACK, 0.9);
+    }
+  }
+  char seg_label[64], pc_label[64];
+  snprintf(seg_label, sizeof seg_label, "the last %.2g s of the run", f->seg);
+  snprintf(pc_label, sizeof pc_label, "Poincaré map (%zu points, one per drive period)", d->pc.n);
+  plot_legend_entry e[3] = {{"steady-state trajectory", PLOT_DARKBLUE, 0},
+                            {seg_label, PLOT_LIGHTBLUE, 0},
+                            {pc_label, PLOT_BLACK, 1}};
+  plot_legend(d->pc.n > 0 ? 3 : 2, e, 1);
+}
+
+/* ---- figure: mesh stiffness over one mesh period ---- */
+
+typedef struct mesh_fig {
+  const gd_mesh *mesh;
+  int teeth1;
+  char title[256];
+} mesh_fig;
+
+static void draw_mesh(void *ctx) {
+  mesh_fig *f = ctx;
+  size_t np = gd_mesh_positions(f->mesh);
+  int npairs = gd_mesh_pairs(f->mesh);
+  if (npairs > GD_MESH_MAX_PAIRS) npairs = GD_MESH_MAX_PAIRS;
+  double period = 2 * M_PI / f->teeth1;
+  double kmin, kmean, kmax;
+  gd_mesh_stats(f->mesh, &kmin, &kmean, &kmax);
+  plot_unit ux = plot_unit_for("rad", period), uk = plot_unit_for("N/m", kmax);
+  double ylo = 0.0, yhi = 1.22 * kmax * uk.factor;
+  char xl[96], yl[96];
+  snprintf(xl, sizeof xl, "gear-1 angle within the mesh period θ#d1#u [%s]", ux.label);
+  snprintf(yl, sizeof yl, "mesh stiffness k#dm#u [%s]", uk.label);
+  plot_page_title(f->title);
+  plot_panel(0, 0, 1, 1);
+  plwind(0, period * ux.factor, ylo, yhi);
+  /* shade the stretches where more pairs are in contact than the fewest */
+  int cmin = 1 << 20;
+  for (size_t i = 0; i < np; i++) {
+    gd_mesh_sample s;
+    if (gd_mesh_sample_at(f->mesh, i, &s) == GD_OK && s.pairs_in_contact < cmin) cmin = s.pairs_in_contact;
+  }
+  double dth = period / (double)np;
+  for (size_t i = 0; i < np; i++) {
+    gd_mesh_sample s;
+    if (gd_mesh_sample_at(f->mesh, i, &s) != GD_OK || s.pairs_in_contact <= cmin) continue;
+    double a = (s.theta1 - 0.5 * dth) * ux.factor, b = (s.theta1 + 0.5 * dth) * ux.factor;
+    plot_rect(a < 0 ? 0 : a, b, ylo, yhi, PLOT_SHADE);
+  }
+  plot_axes ax = {0, period * ux.factor, ylo, yhi, xl, yl, NULL};
+  plot_axes_draw(&ax);
+  /* per-pair curves (where loaded) and the total, one point per table position (+ wrap) */
+  static const int pair_colours[GD_MESH_MAX_PAIRS] = {PLOT_LIGHTBLUE, PLOT_ORANGE, PLOT_GREEN,
+                                                      PLOT_PURPLE, PLOT_RED, PLOT_GREY,
+                                                      PLOT_LIGHTBLUE, PLOT_ORANGE};
+  double th[2], kk[2];
+  plot_unit one = {1.0, ""};
+  for (int j = -1; j < npairs; j++) {
+    for (size_t i = 0; i < np; i++) {
+      gd_mesh_sample a, b;
+      if (gd_mesh_sample_at(f->mesh, i, &a) != GD_OK) continue;
+      if (gd_mesh_sample_at(f->mesh, (i + 1) % np, &b) != GD_OK) continue;
+      th[0] = a.theta1;
+      th[1] = i + 1 < np ? b.theta1 : period + b.theta1;
+      kk[0] = j < 0 ? a.k : a.pair_k[j];
+      kk[1] = j < 0 ? b.k : b.pair_k[j];
+      /* a pair is drawn only while loaded; across the period's end the pairs are renumbered */
+      if (j >= 0 && (kk[0] <= 0 || kk[1] <= 0 || i + 1 == np)) continue;
+      plot_line(2, th, ux, 0.0, kk, uk, 0.0, j < 0 ? PLOT_BLACK : pair_colours[j], j < 0 ? 2.4 : 1.6);
+    }
+  }
+  double mx[2] = {0, period}, my[2] = {kmean, kmean};
+  pllsty(2);
+  plot_line(2, mx, ux, 0.0, my, uk, 0.0, PLOT_GREY, 1.0);
+  pllsty(1);
+  (void)one;
+  char mean_label[96], shade_label[96];
+  snprintf(mean_label, sizeof mean_label, "mean %.4g %s (dashed)", kmean * uk.factor, uk.label);
+  snprintf(shade_label, sizeof shade_label, "%d pairs in contact (else %d)", cmin + 1, cmin);
+  plot_legend_entry e[4] = {{"total k#dm#u", PLOT_BLACK, 0},
+                            {"one tooth pair (each colour)", PLOT_LIGHTBLUE, 0},
+                            {shade_label, PLOT_SHADE, 2},
+                            {mean_label, PLOT_GREY, 0}};
+  plot_legend(4, e, 0);
+}
+
+/* ---- the figures of one case ---- */
+
+static int add_figure(report_case *rc, const char *name, const char *caption) {
+  if (rc->nfigures >= REPORT_MAX_FIGURES) return -1;
+  report_figure *f = &rc->figures[rc->nfigures++];
+  snprintf(f->name, sizeof f->name, "%s", name);
+  snprintf(f->caption, sizeof f->caption, "%s", caption);
+  return 0;
+}
+
+int report_draw_figure(const char *stage, report_case *rc, const char *name, const char *caption,
+                       int h, plot_draw_fn draw, void *ctx) {
+  char base[2400], msg[512];
+  snprintf(base, sizeof base, "%s/%s/%s", stage, rc->name, name);
+  if (plot_figure(base, FIG_W, h, draw, ctx, msg, sizeof msg) != 0) {
+    report_error("%s", msg);
+    return -1;
+  }
+  add_figure(rc, name, caption);
+  return 0;
+}
+
+static void case_data_free(case_data *d) {
+  gd_series_free(&d->ts);
+  gd_series_free(&d->pc);
+  free(d->work);
+  free(d->dx);
+  free(d->dy);
+}
+
+/* the k_m figure from the case stored in the OUTDIR; skipped with a note if it cannot be built */
+static int mesh_figure(const char *stage, report_case *rc) {
+  if (!rc->have_case) {
+    report_note(rc, "k_m figure skipped: %s", rc->case_msg);
+    return 0;
+  }
+  gd_error err = {0};
+  err.warn = cli_warn;
+  gd_model *m = gd_model_create(&rc->kase, &err);
+  if (!m) {
+    report_note(rc, "k_m figure skipped: %s", err.msg);
+    return 0;
+  }
+  int teeth = rc->kase.gear1.teeth;
+  mesh_fig f = {gd_model_mesh(m), teeth, ""};
+  snprintf(f.title, sizeof f.title, "%s: mesh stiffness over one mesh period (2π/z#d1#u, z#d1#u = %d)",
+           rc->name, teeth);
+  int status = 0;
+  if (f.mesh && gd_mesh_positions(f.mesh) > 1) {
+    status = report_draw_figure(stage, rc, "mesh_stiffness",
+                    "Mesh stiffness k_m(θ1) over one mesh period: total (black) and each tooth "
+                    "pair; shaded where one more pair is in contact.",
+                    FIG_H, draw_mesh, &f);
+  } else {
+    report_note(rc, "k_m figure skipped: the model has no mesh table");
+  }
+  gd_model_free(m);
+  return status;
+}
+
+/* the derived values the paper-values file may point at ("report#/...") */
+static void derive_values(case_data *d) {
+  cJSON *o = cJSON_CreateObject();
+  const double *t = d->ts.col[d->c_t], *T2 = d->ts.col[d->c_T2], *w = d->work;
+  double first_switch = NAN, tmax = NAN, wmax = -INFINITY;
+  for (size_t i = 1; i < d->ts.n; i++) {
+    if (isnan(first_switch) && T2[i] != T2[0]) first_switch = t[i];
+  }
+  /* the time the driven speed first reaches the controller's limit */
+  for (size_t i = 0; i < d->ts.n; i++) {
+    if (w[i] > wmax) wmax = w[i];
+    if (isnan(tmax) && d->speed_limit > 0 && w[i] >= d->speed_limit) tmax = t[i];
+  }
+  if (isfinite(first_switch)) cJSON_AddNumberToObject(o, "first_load_switch_s", first_switch);
+  if (isfinite(tmax)) cJSON_AddNumberToObject(o, "speed_limit_reached_s", tmax);
+  cJSON_AddNumberToObject(o, "speed_limit_rad_s", d->speed_limit);
+  cJSON_AddNumberToObject(o, "zoom_from_s", d->zoom0);
+  cJSON_AddNumberToObject(o, "zoom_to_s", d->zoom1);
+  cJSON_AddStringToObject(o, "zoom_window", d->zoom_how);
+  cJSON_AddNumberToObject(o, "poincare_points", (double)d->pc.n);
+  d->rc->derived = o;
+}
+
+/* d from the series of case rc (owned from here: freed by case_data_free): the columns,
+   |dthx2|, the run span, the steady window and its zoom, the drive period and the load
+   controller's speed limit (from the summary and the stored case); 0, or -1 after printing
+   why */
+static int case_data_init(case_data *d, report_case *rc, gd_series *ts, gd_series *pc) {
+  memset(d, 0, sizeof *d);
+  d->rc = rc;
+  d->ts = *ts;
+  d->pc = *pc;
+  memset(ts, 0, sizeof *ts);
+  memset(pc, 0, sizeof *pc);
+  d->c_t = report_column("t");
+  d->c_T1 = report_column("T1");
+  d->c_T2 = report_column("T2");
+  d->c_h = report_column("h");
+  d->c_p = report_column("p");
+  d->c_dthx2 = report_column("dthx2");
+  if (d->c_t < 0 || d->c_T1 < 0 || d->c_T2 < 0 || d->c_h < 0 || d->c_dthx2 < 0 || d->ts.n < 2) {
+    report_error("%s: the time series lacks rows or columns (t, T1, T2, h, dthx2)", rc->outdir);
+    case_data_free(d);
+    return -1;
+  }
+  size_t n = d->ts.n;
+  d->work = malloc(n * sizeof(double));
+  d->dx = malloc(4 * PLOT_COLUMNS * sizeof(double));
+  d->dy = malloc(4 * PLOT_COLUMNS * sizeof(double));
+  if (!d->work || !d->dx || !d->dy) {
+    report_error("%s: out of memory", rc->outdir);
+    case_data_free(d);
+    return -1;
+  }
+  const double *t = d->ts.col[d->c_t];
+  for (size_t i = 0; i < n; i++) d->work[i] = fabs(d->ts.col[d->c_dthx2][i]);
+  d->t0 = t[0];
+  d->t1 = t[n - 1];
+  /* NaN (null in summary.json) fails these tests and takes the fallback */
+  const gd_summary *s = &rc->summary;
+  d->ss_from = s->steady_state.from_s;
+  if (!(d->ss_from >= d->t0 && d->ss_from < d->t1)) d->ss_from = 0.5 * (d->t0 + d->t1);
+  d->i_ss = row_at(&d->ts, d->c_t, d->ss_from);
+  if (d->i_ss + 2 > n) d->i_ss = n / 2;
+  d->period_T = s->poincare.period_s;
+  if (!(d->period_T > 0)) {
+    double om = rc->have_case ? rc->kase.drive.frequency : 0.0;
+    d->period_T = om > 0 ? 2 * M_PI / om : 0.0;
+  }
+  d->speed_limit = (rc->have_case ? rc->kase.load.speed_limit_ratio : 1.01) * d->work[0];
+  d->backlash = rc->have_case && rc->kase.pair.backlash > 0;
+  find_zoom(d);
+  derive_values(d);
+  return 0;
+}
+
+/* the whole run and its steady-state zoom (paper Figs 3, 4 or 11, 12) */
+static int series_figures(const char *stage, case_data *d) {
+  report_case *rc = d->rc;
+  series_fig sf = {d, false, ""};
+  snprintf(sf.title, sizeof sf.title, "%s: the whole run (cf. paper Fig. %s)", rc->name,
+           d->backlash ? "11" : "3");
+  int status = report_draw_figure(stage, rc, "overview",
+                      "The whole run: drive torque, load torque, driven-gear speed and LOA "
+                      "displacement h[p(t)] (min/max per pixel column, no peak lost); the "
+                      "steady-state window shaded.",
+                      FIG_TALL_H, draw_series, &sf);
+  series_fig zf = {d, true, ""};
+  snprintf(zf.title, sizeof zf.title, "%s: steady state, t = %.4f ... %.4f s (cf. paper Fig. %s)",
+           rc->name, d->zoom0, d->zoom1, d->backlash ? "12" : "4");
+  char cap[256];
+  snprintf(cap, sizeof cap, "Steady-state zoom over %s: load torque, driven-gear speed, LOA "
+                            "displacement.", d->zoom_how);
+  status |= report_draw_figure(stage, rc, "steady_zoom", cap, FIG_H + 100, draw_series, &zf);
+  return status;
+}
+
+/* the phase portraits of y, z, thx of both gears (paper Figs 5-10 or 13-18) */
+static int phase_figures(const char *stage, case_data *d) {
+  static const struct {
+    const char *q, *name, *what;
+    int fig_nb, fig_bl;
+  } dofs[6] = {
+      {"y1", "y#d1#u", "driving gear, horizontal motion y1", 5, 13},
+      {"z1", "z#d1#u", "driving gear, vertical motion z1", 6, 14},
+      {"thx1", "θ#dx1#u", "driving gear, rotation thx1", 7, 15},
+      {"y2", "y#d2#u", "driven gear, horizontal motion y2", 8, 16},
+      {"z2", "z#d2#u", "driven gear, vertical motion z2", 9, 17},
+      {"thx2", "θ#dx2#u", "driven gear, rotation thx2", 10, 18},
+  };
+  report_case *rc = d->rc;
+  size_t n = d->ts.n;
+  int status = 0;
+  for (int k = 0; k < 6; k++) {
+    phase_fig pf;
+    memset(&pf, 0, sizeof pf);
+    pf.d = d;
+    char vname[16];
+    snprintf(vname, sizeof vname, "d%s", dofs[k].q);
+    pf.cq = report_column(dofs[k].q);
+    pf.cv = report_column(vname);
+    if (pf.cq < 0 || pf.cv < 0) continue;
+    pf.rotation = dofs[k].q[0] == 't';
+    pf.seg = 0.1;
+    const double *v = d->ts.col[pf.cv];
+    double sum = 0;
+    for (size_t i = d->i_ss; i < n; i++) sum += v[i];
+    pf.vmean = sum / (double)(n - d->i_ss);
+    if (pf.rotation) {
+      snprintf(pf.xname, sizeof pf.xname, "%s − dθ#dx#u/dt(0)·t (relative to the initial rolling)",
+               dofs[k].name);
+      snprintf(pf.yname, sizeof pf.yname, "d%s/dt − its mean %.5g rad/s", dofs[k].name, pf.vmean);
+    } else {
+      snprintf(pf.xname, sizeof pf.xname, "%s", dofs[k].name);
+      snprintf(pf.yname, sizeof pf.yname, "d%s/dt", dofs[k].name);
+    }
+    snprintf(pf.title, sizeof pf.title, "%s: phase portrait, %s (cf. paper Fig. %d)", rc->name,
+             dofs[k].what, d->backlash ? dofs[k].fig_bl : dofs[k].fig_nb);
+    char name[32], caption[256];
+    snprintf(name, sizeof name, "phase_%s", dofs[k].q);
+    snprintf(caption, sizeof caption,
+             "Phase portrait of %s: steady state (dark blue), the last 0.1 s (light blue), "
+             "Poincaré samples at the drive period (black)%s.",
+             dofs[k].what, pf.rotation ? "; angle relative to the initial rolling, rate less its mean" : "");
+    status |= report_draw_figure(stage, rc, name, caption, FIG_H, draw_phase, &pf);
+  }
+  return status;
+}
+
+int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_series *pc) {
+  case_data d;
+  if (case_data_init(&d, rc, ts, pc) != 0) return -1;
+  int status = series_figures(stage, &d);
+  status |= phase_figures(stage, &d);
+  /* spectra, the Lyapunov convergence, k_m over one mesh period */
+  status |= report_spectrum_figures(stage, &d);
+  status |= report_lyapunov_figure(stage, &d);
+  case_data_free(&d);
+  status |= mesh_figure(stage, rc);
+  return status ? -1 : 0;
+}
+
+/* the columns report_case_figures and what it calls read (17 of 32 for the default observable;
+   a 100 s run's column is 16 MB): t, T1, T2, h, the six phase-portrait DOFs y1 z1 thx1 y2 z2
+   thx2 with their rates (dthx1 also gives the order spectrum's mean speed, dthx2 the speed
+   panels), and the spectra's signal, chosen as report_spectrum_figures chooses it. Keep this list in
+   step with them: a column left out is NULL in the series. Their count, each index once. */
+size_t report_columns(const cJSON *analysis, int *cols) {
+  static const char *const used[] = {"t",  "T1", "T2",   "h",   "y1",  "z1",    "thx1", "y2",
+                                     "z2", "thx2", "dy1", "dz1", "dthx1", "dy2", "dz2", "dthx2"};
+  const cJSON *obs = report_json_pointer(analysis, "/spectrum/observable");
+  int cx = report_column(cJSON_IsString(obs) ? obs->valuestring : "dte");
+  if (cx < 0) cx = report_column("dte");
+  bool want[GD_COLUMNS] = {false};
+  for (size_t i = 0; i < sizeof used / sizeof used[0]; i++) {
+    int c = report_column(used[i]);
+    if (c >= 0) want[c] = true;
+  }
+  if (cx >= 0) want[cx] = true;
+  size_t n = 0;
+  for (int c = 0; c < GD_COLUMNS; c++)
+    if (want[c]) cols[n++] = c;
+  return n;
+}
+
