@@ -5,6 +5,8 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
 
 /* double NaN and infinity: <math.h>'s NAN and INFINITY are floats under clang
    (-Wdouble-promotion) */
@@ -58,6 +60,20 @@ static int gd_test_failed_ = 0;
 #define GD_CHECK_STATUS(call, want) GD_CHECK_EQ_INT((call), (want))
 
 /* print the closing line and return the exit status for main() */
+/* text with the first `from` replaced by `to` (malloc'd; NULL if absent or out of memory):
+   for tests that edit a file's text to make it wrong in one place */
+static inline char *gd_test_replace(const char *text, const char *from, const char *to) {
+  const char *at = strstr(text, from);
+  if (!at) return NULL;
+  size_t a = (size_t)(at - text), lf = strlen(from), lt = strlen(to), n = strlen(text);
+  char *out = malloc(n - lf + lt + 1);
+  if (!out) return NULL;
+  memcpy(out, text, a);
+  memcpy(out + a, to, lt);
+  memcpy(out + a + lt, at + lf, n - a - lf + 1);
+  return out;
+}
+
 static inline int gd_test_summary(void) {
   printf("%d passed, %d failed\n", gd_test_passed_, gd_test_failed_);
   return gd_test_failed_ ? 1 : 0;

@@ -74,18 +74,6 @@ static char *read_text(const char *dir) {
   return text;
 }
 
-/* text with the first `from` replaced by `to` (malloc'd), NULL if absent */
-static char *replace(const char *text, const char *from, const char *to) {
-  const char *at = strstr(text, from);
-  if (!at) return NULL;
-  size_t a = (size_t)(at - text), lf = strlen(from), lt = strlen(to), n = strlen(text);
-  char *out = malloc(n - lf + lt + 1);
-  memcpy(out, text, a);
-  memcpy(out + a, to, lt);
-  memcpy(out + a + lt, at + lf, n - a - lf + 1);
-  return out;
-}
-
 static void round_trip(bool stopped) {
   char dir[300];
   snprintf(dir, sizeof dir, "%s/rt%d", root, stopped);
@@ -195,7 +183,7 @@ static void missing_and_bad(void) {
       {"\"run\":\t{", "\"run\":\t{{", ": not valid JSON"},
   };
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
-    char *text = replace(good, cases[k].from, cases[k].to);
+    char *text = gd_test_replace(good, cases[k].from, cases[k].to);
     GD_CHECK(text != NULL);
     if (!text) continue;
     write_text(dir, text);
@@ -210,7 +198,7 @@ static void missing_and_bad(void) {
   {
     size_t line = 1;
     for (const char *p = good; p < strstr(good, "\"run\""); p++) line += *p == '\n';
-    char *text = replace(good, "\"run\":\t{", "\"run\":\t{{");
+    char *text = gd_test_replace(good, "\"run\":\t{", "\"run\":\t{{");
     write_text(dir, text);
     free(text);
     GD_CHECK_STATUS(gd_summary_read(dir, &s, &err), GD_EFORMAT);
@@ -226,8 +214,8 @@ static void missing_and_bad(void) {
     GD_CHECK(strstr(err.msg, "summary.json: not a JSON object") != NULL);
   }
   /* the sliding_mode objects of earlier versions absent: the documented defaults */
-  char *a = replace(good, "\"sliding_mode\":", "\"sliding_mode_x\":");
-  char *b = a ? replace(a, "\"sliding_mode\":", "\"sliding_mode_y\":") : NULL;
+  char *a = gd_test_replace(good, "\"sliding_mode\":", "\"sliding_mode_x\":");
+  char *b = a ? gd_test_replace(a, "\"sliding_mode\":", "\"sliding_mode_y\":") : NULL;
   GD_CHECK(b != NULL);
   if (b) {
     write_text(dir, b);

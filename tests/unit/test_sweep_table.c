@@ -136,18 +136,6 @@ static void spit(const char *dir, const char *name, const char *text) {
   fclose(f);
 }
 
-/* text with the first `from` replaced by `to` (malloc'd), NULL if absent */
-static char *replace(const char *text, const char *from, const char *to) {
-  const char *at = strstr(text, from);
-  if (!at) return NULL;
-  size_t a = (size_t)(at - text), lf = strlen(from), lt = strlen(to), n = strlen(text);
-  char *out = malloc(n - lf + lt + 1);
-  memcpy(out, text, a);
-  memcpy(out + a, to, lt);
-  memcpy(out + a + lt, at + lf, n - a - lf + 1);
-  return out;
-}
-
 /* damaged tables: refused with the file, the line and the column named */
 static void refusals(void) {
   char dir[300];
@@ -171,7 +159,7 @@ static void refusals(void) {
   };
   for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
     bool is_sw = strcmp(cases[k].file, "sweep.csv") == 0;
-    char *text = replace(is_sw ? sw : pc, cases[k].from, cases[k].to);
+    char *text = gd_test_replace(is_sw ? sw : pc, cases[k].from, cases[k].to);
     GD_CHECK(text != NULL);
     if (!text) {
       fprintf(stderr, "  case %zu: %s not found\n", k, cases[k].from);
