@@ -82,7 +82,10 @@ if(MPI_C_FOUND)
   set(GD_PC_REQUIRES_MPI " ompi-c")
 endif()
 configure_file(cmake/geardyn.pc.in ${CMAKE_CURRENT_BINARY_DIR}/geardyn.pc @ONLY)
-install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geardyn.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+# the core library (GSL, LAPACKE, libm) has its own
+configure_file(cmake/geardyn-core.pc.in ${CMAKE_CURRENT_BINARY_DIR}/geardyn-core.pc @ONLY)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geardyn.pc ${CMAKE_CURRENT_BINARY_DIR}/geardyn-core.pc
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES doc/geardyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 OPTIONAL)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/geardynConfig.cmake.in

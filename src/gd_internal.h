@@ -17,7 +17,7 @@
 /* record code and formatted message in err (nullable) and return code */
 int gdi_fail(gd_error *err, int code, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 
-/* the shortest decimal text (15..17 significant digits) that reads back to exactly v (case.c):
+/* the shortest decimal text (15..17 significant digits) that reads back to exactly v (schema.c):
    for files and messages that must give the double itself */
 void gdi_fmt_exact(char *buf, size_t n, double v);
 
@@ -30,7 +30,7 @@ void gdi_warn(gd_error *err, const char *fmt, ...) __attribute__((format(printf,
 void gdi_gsl_errors_off(void);
 
 /* the index where s stops being UTF-8 text without control bytes (tab, LF, CR allowed), len
-   if it never does: every YAML text is checked with it before libfyaml sees it (case.c) */
+   if it never does: every YAML text is checked with it before libfyaml sees it (schema.c) */
 size_t gdi_text_check(const char *s, size_t len);
 
 /* test hook of the Newmark step's acceptance by a bound (sim.c): with on, the exact test by

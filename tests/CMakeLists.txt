@@ -29,3 +29,19 @@ if(TARGET test_plot_decimate)
   target_include_directories(test_plot_decimate PRIVATE ${PROJECT_SOURCE_DIR}/cli)
   target_link_libraries(test_plot_decimate PRIVATE PkgConfig::PLPLOT PkgConfig::CJSON)
 endif()
+
+# examples/minimal.c, the tour of the public API (doc/api.md), linked against the core only
+add_executable(example_minimal ${PROJECT_SOURCE_DIR}/examples/minimal.c)
+target_compile_options(example_minimal PRIVATE ${GD_WARNING_FLAGS})
+target_link_libraries(example_minimal PRIVATE geardyn_core)
+add_test(NAME example_minimal COMMAND example_minimal)
+set_tests_properties(example_minimal PROPERTIES LABELS unit TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "mesh force = .*load switches.*warning: --set: solver.dt: ")
+
+# "auto" seen by a caller built with -ffast-math, against the core only
+add_executable(test_auto_fast_math ${CMAKE_CURRENT_SOURCE_DIR}/fast_math/test_auto_fast_math.c)
+target_compile_options(test_auto_fast_math PRIVATE ${GD_WARNING_FLAGS} -ffast-math)
+target_include_directories(test_auto_fast_math PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(test_auto_fast_math PRIVATE geardyn_core m)
+add_test(NAME test_auto_fast_math COMMAND test_auto_fast_math)
+set_tests_properties(test_auto_fast_math PROPERTIES LABELS unit TIMEOUT 300)

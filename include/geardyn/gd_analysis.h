@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* gd_analysis.h: spectra, impact regimes, the 0-1 test, Lyapunov exponents and the regime (MODEL.md §6) */
+/* gd_analysis.h: spectra, impact regimes, the 0-1 test, Lyapunov exponents and the regime (doc/analysis.md) */
 #ifndef GEARDYN_GD_ANALYSIS_H_
 #define GEARDYN_GD_ANALYSIS_H_
 
@@ -221,7 +221,7 @@ typedef struct gd_analyze_opts {
 /// Default options: lyapunov on, cap 2 s, observable dte, write_json on.
 GD_API void gd_analyze_opts_default(gd_analyze_opts *o);
 
-/// Everything analyze reports (SPEC.md §5).
+/// Everything analyze reports (doc/analysis.md, JSON keys).
 typedef struct gd_analysis {
   char regime[32];            ///< "periodic-N", "quasi-periodic" or "chaotic"
   char reason[200];           ///< one sentence naming the deciding evidence
@@ -255,9 +255,9 @@ typedef struct gd_analysis {
 GD_API int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out,
                       gd_error *err);
 
-/// Largest Lyapunov exponent transverse to the free rotation of case c (MODEL.md §6): a
-/// re-run with located events, the reference's T2(t) shared by the copy (open loop), the
-/// mass-weighted (q, v) metric. Window: from steady_state_from for duration_s (<= 0: the
+/// Largest Lyapunov exponent transverse to the free rotation of case c (doc/analysis.md,
+/// Largest Lyapunov exponent): a re-run with located events, the reference's T2(t) shared by
+/// the copy (open loop), the mass-weighted (q, v) metric. Window: from steady_state_from for duration_s (<= 0: the
 /// case's analysis.lyapunov_duration or its steady window, capped at max_s).
 GD_API int gd_lyapunov_gear(const gd_case *c, double duration_s, double max_s,
                             gd_lyap_result *out, gd_error *err);
@@ -282,7 +282,7 @@ GD_API int gd_lyapunov_gear_from(const gd_case *c, double t_start, const double 
                                  gd_lyap_running *running, gd_lyap_result *out,
                                  gd_error *err);
 
-/// Write a as the JSON object of SPEC.md §5 (one line per key, trailing newline).
+/// Write a as the JSON object of doc/analysis.md, JSON keys (one line per key, trailing newline).
 GD_API int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err);
 
 #ifdef __cplusplus

@@ -3,6 +3,7 @@
 #ifndef GEARDYN_GD_CASE_H_
 #define GEARDYN_GD_CASE_H_
 
+#include <float.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdio.h>
@@ -13,11 +14,13 @@
 extern "C" {
 #endif
 
-/// A double field holding GD_AUTO means "derive it" (the case file spells this `auto`).
-/// Users cannot type NaN; the loader refuses `.nan`, so NaN only ever means auto.
-#define GD_AUTO (__builtin_nan(""))
-/// True if x is GD_AUTO.
-#define GD_IS_AUTO(x) ((x) != (x))
+/// A double field holding GD_AUTO means "derive it" (the case file and --set spell it `auto`).
+/// GD_AUTO is the finite value -DBL_MAX, outside the range of every key: the loader, gd_case_set
+/// and gd_case_validate never take it for a number, and it compares exactly in code built with
+/// -ffast-math. NaN is not auto: gd_case_validate refuses it in every key.
+#define GD_AUTO (-DBL_MAX)
+/// True if x is GD_AUTO (compiled in the library; the same as gd_is_auto).
+#define GD_IS_AUTO(x) gd_is_auto(x)
 
 enum { GD_PATH_MAX = 1024 };
 /// Capacity of gd_case.line[] (the schema has gd_case_key_count() <= GD_CASE_KEYS_MAX keys).
@@ -29,7 +32,7 @@ enum { GD_CASE_KEYS_MAX = 128 };
 
 typedef enum gd_helix_hand { GD_HAND_RIGHT = 0, GD_HAND_LEFT = 1 } gd_helix_hand;
 typedef enum gd_mesh_model {
-  GD_MESH_POTENTIAL_ENERGY = 0,  ///< slicing potential-energy method (MODEL.md §2-3)
+  GD_MESH_POTENTIAL_ENERGY = 0,  ///< slicing potential-energy method (doc/mesh-stiffness.md §1-2)
   GD_MESH_CONSTANT = 1,          ///< constant k (mesh.stiffness)
   GD_MESH_TABLE = 2              ///< CSV table of one mesh period (mesh.table)
 } gd_mesh_model;
@@ -46,7 +49,7 @@ typedef enum gd_transitions {
   GD_TRANSITIONS_LOCATE = 1   ///< locate the event on the Newmark interpolant and step to it
 } gd_transitions;
 typedef enum gd_initial_state {
-  GD_INITIAL_REST = 0,    ///< SPEC.md §8: no deflection, p(0) = 0, rigid-rolling speeds
+  GD_INITIAL_REST = 0,    ///< no deflection, p(0) = 0, rigid-rolling speeds (doc/theory.md §7)
   GD_INITIAL_STATIC = 1   ///< static equilibrium under mean load and gravity (Newton)
 } gd_initial_state;
 typedef enum gd_output_format { GD_FORMAT_HDF5 = 0, GD_FORMAT_CSV = 1 } gd_output_format;
@@ -73,7 +76,7 @@ typedef struct gd_support_def {
   double c_tilt;         ///< N m s/rad
 } gd_support_def;
 
-/// The whole case: every key of the case file (SPEC.md §4). Fill with gd_case_default().
+/// The whole case: every key of the case file (doc/case-file.md). Fill with gd_case_default().
 typedef struct gd_case {
   unsigned magic;  ///< set by gd_case_default(); functions refuse a case without it
 
@@ -153,7 +156,10 @@ typedef struct gd_case {
   unsigned line[GD_CASE_KEYS_MAX];
 } gd_case;
 
-/// Fill c with the built-in default: the seed paper's no-backlash case (SPEC.md §8).
+/// True if x is GD_AUTO, i.e. the key that holds it is derived.
+GD_API bool gd_is_auto(double x);
+
+/// Fill c with the built-in default: the seed paper's no-backlash case (doc/case-file.md).
 GD_API void gd_case_default(gd_case *c);
 
 /// Load a YAML case file over the defaults already in c (call gd_case_default first).
@@ -162,8 +168,11 @@ GD_API void gd_case_default(gd_case *c);
 /// GD_ERANGE. Does not check the geometry (gd_geometry_compute does). Nullable: err.
 GD_API int gd_case_load(gd_case *c, const char *path, gd_error *err);
 
-/// Apply one "section.key=value" override (the --set syntax). The value is parsed as YAML
+/// Apply one "section.key=value" override (the --set syntax). The value is parsed as a YAML
 /// scalar of the key's type. Returns GD_OK, GD_EINVAL (bad path) or GD_ERANGE. Nullable: err.
+/// In libgeardyn_core, which has no YAML parser, the value must be a plain number or word
+/// (letters, digits, _ . + - /; GD_EINVAL otherwise); such a value gives the same result in
+/// both libraries.
 GD_API int gd_case_set(gd_case *c, const char *assignment, gd_error *err);
 
 /// Check ranges and consistency of every key (the loader and gd_case_set call this per key;

@@ -19,7 +19,8 @@ extern "C" {
  *                    attributes "units" and "description"; or timeseries.csv with the
  *                    header t[s],y1[m],...
  *   poincare.csv     the same columns at t = k 2 pi / omega_T, t >= steady_state_from
- *   summary.json     SPEC.md §5
+ *   summary.json     the run's result (gd_run_result: status, t_end, counters), the case
+ *                    and the steady-state statistics
  *   checkpoint.bin   the last checkpoint (only with --checkpoint-every)
  * Columns, in order: t, y1 z1 x1 thy1 thz1 thx1 y2 z2 x2 thy2 thz2 thx2, dy1 ... dthx2,
  * T1, T2, k_m, p, h, mesh_force, dte. */

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* gd_mesh.h: time-varying mesh stiffness over one mesh period (MODEL.md §2-3) */
+/* gd_mesh.h: time-varying mesh stiffness over one mesh period (doc/mesh-stiffness.md §1-3) */
 #ifndef GEARDYN_GD_MESH_H_
 #define GEARDYN_GD_MESH_H_
 
@@ -11,7 +11,7 @@ extern "C" {
 #endif
 
 /// Immutable mesh-stiffness table over one angular mesh period of gear 1, 2 pi / z1.
-/// Every stiffness is the transverse-plane value along the line of action (SPEC.md §4),
+/// Every stiffness is the transverse-plane value along the line of action (doc/mesh-stiffness.md),
 /// with mesh.stiffness_scale applied. Shareable between threads once built.
 typedef struct gd_mesh gd_mesh;
 

@@ -16,7 +16,7 @@ extern "C" {
 
 enum { GD_NDOF = 12 };
 
-/// DOF order of q (SPEC.md §5). thx1, thx2 are relative to the initial rigid rolling.
+/// DOF order of q (doc/theory.md §2). thx1, thx2 are relative to the initial rigid rolling.
 typedef enum gd_dof {
   GD_DOF_Y1, GD_DOF_Z1, GD_DOF_X1, GD_DOF_THY1, GD_DOF_THZ1, GD_DOF_THX1,
   GD_DOF_Y2, GD_DOF_Z2, GD_DOF_X2, GD_DOF_THY2, GD_DOF_THZ2, GD_DOF_THX2

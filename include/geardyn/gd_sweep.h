@@ -80,8 +80,8 @@ GD_API double gd_sweep_value(const gd_sweep_def *d, size_t j, size_t g);
 /// ("key=%.17g"). GD_EINVAL/GD_ERANGE as gd_case_set. Nullable: err.
 GD_API int gd_sweep_point_case(const gd_sweep_def *d, size_t g, gd_case *out, gd_error *err);
 
-/// Scalar results of one row (the steady-state summary of SPEC.md §5 over
-/// [steady_state_from, duration] of the point's run, the exponent and the regime).
+/// Scalar results of one row (the steady-state summary of doc/sweeps.md, What each point
+/// computes, over [steady_state_from, duration] of the point's run, the exponent and the regime).
 typedef struct gd_sweep_result {
   size_t row, point;       ///< row index, grid index
   int branch;              ///< 0 (independent or up), 1 (down)

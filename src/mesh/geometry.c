@@ -22,7 +22,7 @@ double gd_involute(double a) {
    cbrt(3 v) (since inv a > a^3/3) and atan(v + pi/2) (since tan a = v + a < v + pi/2) are
    upper bounds; take the smaller. */
 double gd_involute_inverse(double v) {
-  if (!(v >= 0) || !isfinite(v)) return GD_AUTO;
+  if (!(v >= 0) || !isfinite(v)) return GD_NAN;
   if (v == 0) return 0;
   double a = fmin(cbrt(3.0 * v), atan(v + M_PI / 2));
   for (int it = 0; it < 100; it++) {
