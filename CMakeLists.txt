@@ -88,6 +88,17 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/geardyn.pc ${CMAKE_CURRENT_BINARY_DIR}
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 install(FILES doc/geardyn.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1 OPTIONAL)
 include(CMakePackageConfigHelpers)
+# the package finds a static library's dependencies (cmake/geardynConfig.cmake.in)
+if(BUILD_SHARED_LIBS)
+  set(GD_STATIC_LIBS OFF)
+else()
+  set(GD_STATIC_LIBS ON)
+endif()
+if(MPI_C_FOUND)
+  set(GD_PC_WITH_MPI ON)
+else()
+  set(GD_PC_WITH_MPI OFF)
+endif()
 configure_package_config_file(cmake/geardynConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/geardynConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/geardyn)

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: GPL-3.0-or-later
 # test_install.sh GEARDYN SOURCE_DIR: install the build into a temporary prefix, then build and
-# run examples/minimal.c against it through pkg-config, and check the installed files
+# run examples/minimal.c against it through pkg-config (the full library and the core) and the
+# CMake package (the core), and check the installed files
 set -u
 bin=$1
 src=$2
@@ -22,7 +23,9 @@ for f in bin/geardyn include/geardyn/geardyn.h include/geardyn/gd_version.h \
   check "[ -f '$w/prefix/$f' ]" "installed $f"
 done
 check "[ -f '$libdir/pkgconfig/geardyn.pc' ]" "installed geardyn.pc"
+check "[ -f '$libdir/pkgconfig/geardyn-core.pc' ]" "installed geardyn-core.pc"
 check "ls '$libdir'/libgeardyn.* >/dev/null 2>&1" "installed libgeardyn"
+check "ls '$libdir'/libgeardyn_core.* >/dev/null 2>&1" "installed libgeardyn_core"
 check "[ -f '$libdir/cmake/geardyn/geardynConfig.cmake' ]" "installed the CMake package"
 
 # a program built only from the installed headers, library and pkg-config file
@@ -38,6 +41,31 @@ check "[ $? -eq 0 ]" "examples/minimal.c builds against the installed library (s
 "$w/minimal" > "$w/minimal.out" 2>&1
 check "[ $? -eq 0 ]" "examples/minimal.c runs"
 check "grep -q '^k_m: ' '$w/minimal.out' && grep -q 'mesh force' '$w/minimal.out'" "minimal prints k_m and the state"
+
+# the same program against the core, which needs GSL and LAPACKE only
+corelibs=$(pkg-config --libs --static geardyn-core)
+check "[ \"\$(pkg-config --modversion geardyn-core)\" = \"\$(pkg-config --modversion geardyn)\" ]" \
+  "geardyn-core.pc has the version of geardyn.pc"
+check "! echo ' $corelibs ' | grep -Eq -- '-l(fyaml|cjson|hdf5[a-z_]*|fftw3|geardyn) '" \
+  "geardyn-core needs no libfyaml, cJSON, HDF5, FFTW or libgeardyn ($corelibs)"
+cc -std=c11 $sanflags "$src/examples/minimal.c" $(pkg-config --cflags geardyn-core) $corelibs \
+  -o "$w/minimal_core" 2> "$w/cc_core.log"
+check "[ $? -eq 0 ]" "examples/minimal.c builds against the installed core (see cc_core.log)"
+"$w/minimal_core" > "$w/minimal_core.out" 2>&1
+check "[ $? -eq 0 ]" "examples/minimal.c runs, linked against the core"
+check "cmp -s '$w/minimal.out' '$w/minimal_core.out'" "the core and the full library print the same"
+
+# and through the CMake package: find_package(geardyn), target geardyn::geardyn_core
+mkdir -p "$w/consumer"
+printf '%s\n' 'cmake_minimum_required(VERSION 3.25)' 'project(consumer LANGUAGES C)' \
+  'find_package(geardyn REQUIRED)' "add_executable(minimal \"$src/examples/minimal.c\")" \
+  'target_link_libraries(minimal PRIVATE geardyn::geardyn_core)' > "$w/consumer/CMakeLists.txt"
+cmake -S "$w/consumer" -B "$w/consumer/build" -DCMAKE_PREFIX_PATH="$w/prefix" \
+  -DCMAKE_C_FLAGS="$sanflags" > "$w/consumer.log" 2>&1 &&
+  cmake --build "$w/consumer/build" >> "$w/consumer.log" 2>&1
+check "[ $? -eq 0 ]" "a CMake project builds minimal.c with geardyn::geardyn_core (see consumer.log)"
+"$w/consumer/build/minimal" > "$w/minimal_cmake.out" 2>&1
+check "cmp -s '$w/minimal.out' '$w/minimal_cmake.out'" "and it prints what the pkg-config build prints"
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

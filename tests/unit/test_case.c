@@ -94,14 +94,33 @@ static void test_schema(void) {
   GD_CHECK_STATUS(gd_case_get_number(&c, "mesh.model", &v, &err), GD_EINVAL);
   GD_CHECK_STATUS(gd_case_get_number(&c, "mesh.nope", &v, &err), GD_EINVAL);
 
-  /* validate refuses an uninitialised case and a hand-edited NaN where auto is not allowed */
+  /* validate refuses an uninitialised case, a hand-edited auto where the key has none, and
+     NaN anywhere (NaN is not auto) */
   gd_case bad;
   memset(&bad, 0, sizeof bad);
   GD_CHECK_STATUS(gd_case_validate(&bad, &err), GD_EINVAL);
   gd_case_default(&bad);
   bad.pair.face_width = GD_AUTO;
   GD_CHECK_STATUS(gd_case_validate(&bad, &err), GD_ERANGE);
-  GD_CHECK(strstr(err.msg, "pair.face_width") == err.msg);
+  GD_CHECK(strcmp(err.msg, "pair.face_width: must be a number in (0, 2] (m), got auto") == 0);
+  gd_case_default(&bad);
+  bad.mesh.stiffness = GD_NAN;
+  GD_CHECK(!GD_IS_AUTO(bad.mesh.stiffness));
+  GD_CHECK_STATUS(gd_case_validate(&bad, &err), GD_ERANGE);
+  GD_CHECK(strcmp(err.msg, "mesh.stiffness: must be auto or a number in (0, 10000000000000] "
+                           "(N/m), got nan") == 0);
+
+  /* auto is GD_AUTO, which no key's range holds: its text is refused by every numeric key */
+  GD_CHECK(GD_IS_AUTO(GD_AUTO) && gd_is_auto(GD_AUTO) && !gd_is_auto(0) && !gd_is_auto(GD_NAN));
+  for (size_t i = 0; i < n; i++) {
+    char a[128];
+    gd_case s = c;
+    if (gd_case_get_number(&c, gd_case_key_name(i), &v, &err) != GD_OK) continue; /* words, paths */
+    snprintf(a, sizeof a, "%s=%.17g", gd_case_key_name(i), GD_AUTO);
+    int rc = gd_case_set(&s, a, &err);
+    GD_CHECK(rc != GD_OK);
+    if (rc == GD_OK) fprintf(stderr, "  %s taken\n", a);
+  }
   gd_case_default(&bad);
   bad.mesh.model = (gd_mesh_model)7;
   GD_CHECK_STATUS(gd_case_validate(&bad, &err), GD_ERANGE);
@@ -227,6 +246,7 @@ static void test_set_errors(void) {
   set_refused("pair.backlash=%\xfd\xbf\xbf", GD_EINVAL, "--set: pair.backlash: the value holds byte 0xfd, which is not UTF-8 text");
   set_refused("pair.backlash=1\x01", GD_EINVAL, "--set: pair.backlash: the value holds byte 0x01, which is not UTF-8 text");
   set_refused("pair.face_width=.nan", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got .nan");
+  set_refused("pair.face_width=.NAN", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got .NAN (not a finite number)");
   set_refused("pair.face_width=-.inf", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got -.inf");
   set_refused("pair.face_width=1e999", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got 1e999");
   set_refused("pair.face_width=0", GD_ERANGE, "--set: pair.face_width: must be a number in (0, 2] (m), got 0");
