@@ -288,56 +288,17 @@ static bool resolve_path(char *out, size_t n, const char *dir, const char *path)
 /* ---------------------------------------------------------------------------------------- */
 /* setting one key from the text of a YAML scalar                                          */
 
-int gdi_case_assign(gd_case *c, const gdi_keydef *k, const char *text, size_t len,
-                    gdi_vkind kind, const char *where, const char *dir, int range_code,
-                    int type_code, gd_error *err) {
-  char allowed[200], shown[GDI_TXT], buf[GD_PATH_MAX + 8];
-  describe(k, allowed, sizeof allowed);
-  gdi_case_show(shown, text, len);
+/* what assign says about one value: "WHERE: KEY: must be ALLOWED" and the value as shown */
+typedef struct refusal {
+  char must[GD_PATH_MAX + 400];
+  char shown[GDI_TXT];
+  int range_code, type_code;
+} refusal;
 
-  /* structure that is never a value */
-  if (kind == V_MAP) GD_FAIL(err, type_code, "%s: %s: must be %s, got a mapping", where, k->name, allowed);
-  if (kind == V_SEQ) GD_FAIL(err, type_code, "%s: %s: must be %s, got a sequence", where, k->name, allowed);
-  if (kind == V_ALIAS)
-    GD_FAIL(err, type_code, "%s: %s: aliases (*%s) are not allowed; write the value (%s)", where,
-            k->name, shown, allowed);
-  if (kind == V_NULL && k->type != K_PATH)
-    GD_FAIL(err, type_code, "%s: %s: must be %s, got nothing", where, k->name, allowed);
-  if (len >= sizeof buf)
-    GD_FAIL(err, type_code, "%s: %s: must be %s, got a %zu-character value", where, k->name,
-            allowed, len);
-  memcpy(buf, text, len);
-  buf[len] = '\0';
-  if (memchr(text, '\0', len))
-    GD_FAIL(err, type_code, "%s: %s: must be %s, got a value with a NUL byte", where, k->name,
-            allowed);
-
+/* a number key (K_AUTO, K_DOUBLE, K_INT, K_ULONG) from its text buf, written as kind */
+static int assign_number(gd_case *c, const gdi_keydef *k, const char *buf, gdi_vkind kind,
+                         const refusal *r, gd_error *err) {
   switch (k->type) {
-    case K_PATH: {
-      char *dst = gdi_case_field(c, k);
-      if (!resolve_path(dst, GD_PATH_MAX, dir, buf))
-        GD_FAIL(err, range_code, "%s: %s: must be %s, got a longer one", where, k->name, allowed);
-      return GD_OK;
-    }
-    case K_ENUM: {
-      for (int i = 0; k->words[i]; i++)
-        if (strcmp(buf, k->words[i]) == 0) {
-          *(int *)gdi_case_field(c, k) = i;
-          return GD_OK;
-        }
-      GD_FAIL(err, type_code, "%s: %s: must be %s, got \"%s\"", where, k->name, allowed, shown);
-    }
-    case K_BOOL: {
-      if (kind == V_PLAIN && (!strcmp(buf, "true") || !strcmp(buf, "True") || !strcmp(buf, "TRUE"))) {
-        *(bool *)gdi_case_field(c, k) = true;
-        return GD_OK;
-      }
-      if (kind == V_PLAIN && (!strcmp(buf, "false") || !strcmp(buf, "False") || !strcmp(buf, "FALSE"))) {
-        *(bool *)gdi_case_field(c, k) = false;
-        return GD_OK;
-      }
-      GD_FAIL(err, type_code, "%s: %s: must be %s, got \"%s\"", where, k->name, allowed, shown);
-    }
     case K_AUTO:
       if (strcmp(buf, "auto") == 0) {
         *(double *)gdi_case_field(c, k) = GD_AUTO;
@@ -346,42 +307,94 @@ int gdi_case_assign(gd_case *c, const gdi_keydef *k, const char *text, size_t le
       /* fall through */
     case K_DOUBLE: {
       if (kind == V_QUOTED)
-        GD_FAIL(err, type_code, "%s: %s: must be %s, got the string \"%s\" (write it without quotes)",
-                where, k->name, allowed, shown);
+        GD_FAIL(err, r->type_code, "%s, got the string \"%s\" (write it without quotes)", r->must,
+                r->shown);
       if (is_yaml_nonfinite(buf))
-        GD_FAIL(err, range_code, "%s: %s: must be %s, got %s (not a finite number)", where,
-                k->name, allowed, shown);
-      if (!is_yaml_number(buf))
-        GD_FAIL(err, type_code, "%s: %s: must be %s, got \"%s\"", where, k->name, allowed, shown);
+        GD_FAIL(err, r->range_code, "%s, got %s (not a finite number)", r->must, r->shown);
+      if (!is_yaml_number(buf)) GD_FAIL(err, r->type_code, "%s, got \"%s\"", r->must, r->shown);
       double v = strtod(buf, NULL);
       if (!isfinite(v))
-        GD_FAIL(err, range_code, "%s: %s: must be %s, got %s (beyond the range of a double)", where,
-                k->name, allowed, shown);
-      if (!in_bounds(k, v))
-        GD_FAIL(err, range_code, "%s: %s: must be %s, got %s", where, k->name, allowed, shown);
+        GD_FAIL(err, r->range_code, "%s, got %s (beyond the range of a double)", r->must,
+                r->shown);
+      if (!in_bounds(k, v)) GD_FAIL(err, r->range_code, "%s, got %s", r->must, r->shown);
       *(double *)gdi_case_field(c, k) = v;
       return GD_OK;
     }
     case K_INT: {
       if (kind == V_QUOTED || !is_yaml_int(buf))
-        GD_FAIL(err, type_code, "%s: %s: must be %s, got \"%s\"", where, k->name, allowed, shown);
+        GD_FAIL(err, r->type_code, "%s, got \"%s\"", r->must, r->shown);
       errno = 0;
       long long v = strtoll(buf, NULL, 10);
       if (errno == ERANGE || !in_bounds(k, (double)v))
-        GD_FAIL(err, range_code, "%s: %s: must be %s, got %s", where, k->name, allowed, shown);
+        GD_FAIL(err, r->range_code, "%s, got %s", r->must, r->shown);
       *(int *)gdi_case_field(c, k) = (int)v;
       return GD_OK;
     }
     case K_ULONG: {
       if (kind == V_QUOTED || !is_yaml_int(buf) || buf[0] == '-')
-        GD_FAIL(err, type_code, "%s: %s: must be %s, got \"%s\"", where, k->name, allowed, shown);
+        GD_FAIL(err, r->type_code, "%s, got \"%s\"", r->must, r->shown);
       errno = 0;
       unsigned long long v = strtoull(buf, NULL, 10);
       if (errno == ERANGE || v > ULONG_MAX)
-        GD_FAIL(err, range_code, "%s: %s: must be %s, got %s", where, k->name, allowed, shown);
+        GD_FAIL(err, r->range_code, "%s, got %s", r->must, r->shown);
       *(unsigned long *)gdi_case_field(c, k) = (unsigned long)v;
       return GD_OK;
     }
+    case K_BOOL:
+    case K_ENUM:
+    case K_PATH:
+      break;
+  }
+  GD_FAIL(err, GD_EINVAL, "%s: not a number key", k->name);
+}
+
+int gdi_case_assign(gd_case *c, const gdi_keydef *k, const char *text, size_t len,
+                    gdi_vkind kind, const char *where, const char *dir, int range_code,
+                    int type_code, gd_error *err) {
+  char allowed[200], buf[GD_PATH_MAX + 8];
+  refusal r = {.range_code = range_code, .type_code = type_code};
+  describe(k, allowed, sizeof allowed);
+  snprintf(r.must, sizeof r.must, "%s: %s: must be %s", where, k->name, allowed);
+  gdi_case_show(r.shown, text, len);
+
+  /* structure that is never a value */
+  if (kind == V_MAP) GD_FAIL(err, type_code, "%s, got a mapping", r.must);
+  if (kind == V_SEQ) GD_FAIL(err, type_code, "%s, got a sequence", r.must);
+  if (kind == V_ALIAS)
+    GD_FAIL(err, type_code, "%s: %s: aliases (*%s) are not allowed; write the value (%s)", where,
+            k->name, r.shown, allowed);
+  if (kind == V_NULL && k->type != K_PATH) GD_FAIL(err, type_code, "%s, got nothing", r.must);
+  if (len >= sizeof buf)
+    GD_FAIL(err, type_code, "%s, got a %zu-character value", r.must, len);
+  memcpy(buf, text, len);
+  buf[len] = '\0';
+  if (memchr(text, '\0', len)) GD_FAIL(err, type_code, "%s, got a value with a NUL byte", r.must);
+
+  switch (k->type) {
+    case K_PATH:
+      if (!resolve_path(gdi_case_field(c, k), GD_PATH_MAX, dir, buf))
+        GD_FAIL(err, range_code, "%s, got a longer one", r.must);
+      return GD_OK;
+    case K_ENUM:
+      for (int i = 0; k->words[i]; i++)
+        if (strcmp(buf, k->words[i]) == 0) {
+          *(int *)gdi_case_field(c, k) = i;
+          return GD_OK;
+        }
+      GD_FAIL(err, type_code, "%s, got \"%s\"", r.must, r.shown);
+    case K_BOOL: {
+      bool yes = !strcmp(buf, "true") || !strcmp(buf, "True") || !strcmp(buf, "TRUE");
+      bool no = !strcmp(buf, "false") || !strcmp(buf, "False") || !strcmp(buf, "FALSE");
+      if (kind != V_PLAIN || !(yes || no))
+        GD_FAIL(err, type_code, "%s, got \"%s\"", r.must, r.shown);
+      *(bool *)gdi_case_field(c, k) = yes;
+      return GD_OK;
+    }
+    case K_AUTO:
+    case K_DOUBLE:
+    case K_INT:
+    case K_ULONG:
+      return assign_number(c, k, buf, kind, &r, err);
   }
   GD_FAIL(err, GD_EINVAL, "%s: %s: unsupported key type", where, k->name);
 }
