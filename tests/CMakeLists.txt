@@ -39,9 +39,24 @@ set_tests_properties(example_minimal PROPERTIES LABELS unit TIMEOUT 300
   PASS_REGULAR_EXPRESSION "mesh force = .*load switches.*warning: --set: solver.dt: ")
 
 # "auto" seen by a caller built with -ffast-math, against the core only
-add_executable(test_auto_fast_math ${CMAKE_CURRENT_SOURCE_DIR}/fast_math/test_auto_fast_math.c)
+add_executable(test_auto_fast_math ${CMAKE_CURRENT_SOURCE_DIR}/api/test_auto_fast_math.c)
 target_compile_options(test_auto_fast_math PRIVATE ${GD_WARNING_FLAGS} -ffast-math)
 target_include_directories(test_auto_fast_math PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(test_auto_fast_math PRIVATE geardyn_core m)
 add_test(NAME test_auto_fast_math COMMAND test_auto_fast_math)
 set_tests_properties(test_auto_fast_math PROPERTIES LABELS unit TIMEOUT 300)
+
+# gd_case_set of the core and of the full library: the same case and message for every value
+# the core takes
+foreach(lib geardyn_core geardyn)
+  add_executable(case_set_values_${lib} ${CMAKE_CURRENT_SOURCE_DIR}/api/case_set_values.c)
+  target_compile_options(case_set_values_${lib} PRIVATE ${GD_WARNING_FLAGS})
+  target_link_libraries(case_set_values_${lib} PRIVATE ${lib})
+endforeach()
+target_compile_definitions(case_set_values_geardyn_core PRIVATE GD_TEST_CORE=1)
+add_test(NAME test_case_set_core_vs_full
+         COMMAND ${CMAKE_COMMAND} -DCORE=$<TARGET_FILE:case_set_values_geardyn_core>
+                 -DFULL=$<TARGET_FILE:case_set_values_geardyn>
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/api/compare_set_values.cmake)
+set_tests_properties(test_case_set_core_vs_full PROPERTIES LABELS unit TIMEOUT 300)
