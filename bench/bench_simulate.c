@@ -88,7 +88,7 @@ static int run(const bench_case *bc, double scale, double duration, double skip,
     fprintf(stderr, "bench_simulate: %s\n", err.msg);
     return 1;
   }
-  gd_sim *s = gd_sim_create(m, &err);
+  gd_sim *s = gd_sim_create(m, &c.solver, &err);
   double t1 = now();
   if (!s) {
     fprintf(stderr, "bench_simulate: %s\n", err.msg);

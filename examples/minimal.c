@@ -42,7 +42,7 @@ int main(void) {
   printf("k_m: %.4e .. %.4e N/m (mean %.4e)\n", k_min, k_max, k_mean);
 
   /* 4. a simulation: mutable, one thread at a time, the model outlives it; step to the end */
-  gd_sim *s = gd_sim_create(m, &err);
+  gd_sim *s = gd_sim_create(m, &c.solver, &err);
   int rc = s ? GD_OK : err.code;
   while (rc == GD_OK && gd_sim_state(s)->t < c.solver.duration - 0.5 * c.solver.dt)
     rc = gd_sim_step(s, &err);

@@ -76,77 +76,107 @@ typedef struct gd_support_def {
   double c_tilt;         ///< N m s/rad
 } gd_support_def;
 
+/// The gear pair (case section `pair`).
+typedef struct gd_pair_def {
+  double normal_module;              ///< m
+  double normal_pressure_angle_deg;  ///< deg
+  double helix_angle_deg;            ///< deg (0 = spur)
+  double face_width;                 ///< m
+  double center_distance;            ///< m, GD_AUTO = from the profile shifts
+  double backlash;                   ///< m, total clearance 2b
+  gd_helix_hand helix_hand;          ///< of gear 1: sign of the axial mesh force
+} gd_pair_def;
+
+/// The material of both gears (`material`).
+typedef struct gd_material_def {
+  double youngs_modulus;  ///< Pa
+  double poisson_ratio;   ///< -
+  double density;         ///< kg/m^3
+} gd_material_def;
+
+/// The surroundings (`environment`).
+typedef struct gd_environment_def {
+  double gravity;  ///< m/s^2, along -z
+} gd_environment_def;
+
+/// Mesh stiffness, transmission error and damping (`mesh`).
+typedef struct gd_mesh_def {
+  gd_mesh_model model;
+  gd_root_model root_model;
+  int slices;                  ///< slices across the face width (>= 1)
+  int positions;               ///< table positions per mesh period (>= 8)
+  int quadrature_points;       ///< Gauss-Legendre points per integral segment
+  bool fillet_foundation;      ///< add the Sainsot et al. (2004) term
+  double stiffness;            ///< N/m transverse, for model constant; GD_AUTO = PE mean
+  char table[GD_PATH_MAX];     ///< CSV file for model table (relative to the case file)
+  double stiffness_scale;      ///< multiplies any model (-)
+  double damping_ratio;        ///< zeta_m of c_m = 2 zeta sqrt(k_mean m_e) (-)
+  double ste_mean;             ///< m, e_m
+  double ste_amplitude;        ///< m, e_r
+  int ste_order;               ///< e = e_m + e_r sin(ste_order theta_x1); 1 = the paper
+  double position_angle_deg;   ///< deg, Psi
+  gd_projection projection;
+} gd_mesh_def;
+
+/// The drive torque T1 on gear 1 (`drive`).
+typedef struct gd_drive_def {
+  double mean_torque;       ///< N m, T_m
+  double floating_torque;   ///< N m, T_f
+  double frequency;         ///< rad/s, omega of eq. (18)
+  double initial_speed_hz;  ///< Hz, gear 1
+} gd_drive_def;
+
+/// The speed-limiting load torque T2 on gear 2 (`load`).
+typedef struct gd_load_def {
+  double initial_torque;     ///< N m, GD_AUTO = equilibrium with the drive at t = 0
+  double speed_limit_ratio;  ///< -, 1.01
+  double torque_step_ratio;  ///< -, 0.10
+  double hysteresis_ratio;   ///< -, 0
+} gd_load_def;
+
+/// Run option: how a simulation integrates (`solver`). gd_sim_create takes it.
+typedef struct gd_solver_opts {
+  double dt;                 ///< s
+  double duration;           ///< s
+  gd_transitions transitions;
+  int max_halvings;          ///< halve down to dt / 2^max_halvings
+  double newton_tol;         ///< force residual relative to the static mesh force
+  gd_initial_state initial_state;
+} gd_solver_opts;
+
+/// Run option: what a run writes (`output`).
+typedef struct gd_output_opts {
+  int every;                 ///< keep every Nth step
+  double steady_state_from;  ///< s, GD_AUTO = half the duration
+  gd_output_format format;
+} gd_output_opts;
+
+/// Run option: the analyses of a run (`analysis`).
+typedef struct gd_analysis_opts {
+  double lyapunov_duration;   ///< s of re-run for the exponent, GD_AUTO = steady window
+  double lyapunov_separation; ///< m, initial and renormalised separation
+  double lyapunov_interval;   ///< s between renormalisations, GD_AUTO = 1 ms, at most one torque period
+  unsigned long seed;         ///< seed of every random choice (0-1 test, perturbation)
+} gd_analysis_opts;
+
 /// The whole case: every key of the case file (doc/case-file.md). Fill with gd_case_default().
+/// Two parts: the physical system (pair .. load), which is all that gd_model_create reads but
+/// for the step-size warning, and the run options (solver, output, analysis), which go to the
+/// simulation (gd_sim_create), the run and the analyses.
 typedef struct gd_case {
   unsigned magic;  ///< set by gd_case_default(); functions refuse a case without it
 
-  struct {
-    double normal_module;              ///< m
-    double normal_pressure_angle_deg;  ///< deg
-    double helix_angle_deg;            ///< deg (0 = spur)
-    double face_width;                 ///< m
-    double center_distance;            ///< m, GD_AUTO = from the profile shifts
-    double backlash;                   ///< m, total clearance 2b
-    gd_helix_hand helix_hand;          ///< of gear 1: sign of the axial mesh force
-  } pair;
+  gd_pair_def pair;
   gd_gear_def gear1, gear2;
-  struct {
-    double youngs_modulus;  ///< Pa
-    double poisson_ratio;   ///< -
-    double density;         ///< kg/m^3
-  } material;
+  gd_material_def material;
   gd_support_def support1, support2;
-  struct {
-    double gravity;  ///< m/s^2, along -z
-  } environment;
-  struct {
-    gd_mesh_model model;
-    gd_root_model root_model;
-    int slices;                  ///< slices across the face width (>= 1)
-    int positions;               ///< table positions per mesh period (>= 8)
-    int quadrature_points;       ///< Gauss-Legendre points per integral segment
-    bool fillet_foundation;      ///< add the Sainsot et al. (2004) term
-    double stiffness;            ///< N/m transverse, for model constant; GD_AUTO = PE mean
-    char table[GD_PATH_MAX];     ///< CSV file for model table (relative to the case file)
-    double stiffness_scale;      ///< multiplies any model (-)
-    double damping_ratio;        ///< zeta_m of c_m = 2 zeta sqrt(k_mean m_e) (-)
-    double ste_mean;             ///< m, e_m
-    double ste_amplitude;        ///< m, e_r
-    int ste_order;               ///< e = e_m + e_r sin(ste_order theta_x1); 1 = the paper
-    double position_angle_deg;   ///< deg, Psi
-    gd_projection projection;
-  } mesh;
-  struct {
-    double mean_torque;       ///< N m, T_m
-    double floating_torque;   ///< N m, T_f
-    double frequency;         ///< rad/s, omega of eq. (18)
-    double initial_speed_hz;  ///< Hz, gear 1
-  } drive;
-  struct {
-    double initial_torque;     ///< N m, GD_AUTO = equilibrium with the drive at t = 0
-    double speed_limit_ratio;  ///< -, 1.01
-    double torque_step_ratio;  ///< -, 0.10
-    double hysteresis_ratio;   ///< -, 0
-  } load;
-  struct {
-    double dt;                 ///< s
-    double duration;           ///< s
-    gd_transitions transitions;
-    int max_halvings;          ///< halve down to dt / 2^max_halvings
-    double newton_tol;         ///< force residual relative to the static mesh force
-    gd_initial_state initial_state;
-  } solver;
-  struct {
-    int every;                 ///< keep every Nth step
-    double steady_state_from;  ///< s, GD_AUTO = half the duration
-    gd_output_format format;
-  } output;
-  struct {
-    double lyapunov_duration;   ///< s of re-run for the exponent, GD_AUTO = steady window
-    double lyapunov_separation; ///< m, initial and renormalised separation
-    double lyapunov_interval;   ///< s between renormalisations, GD_AUTO = 1 ms, at most one torque period
-    unsigned long seed;         ///< seed of every random choice (0-1 test, perturbation)
-  } analysis;
+  gd_environment_def environment;
+  gd_mesh_def mesh;
+  gd_drive_def drive;
+  gd_load_def load;
+  gd_solver_opts solver;
+  gd_output_opts output;
+  gd_analysis_opts analysis;
 
   char source[GD_PATH_MAX];  ///< file the case came from ("" for the built-in default)
 

@@ -40,7 +40,12 @@ typedef struct gd_sim_stats {
 /// Mutable simulation of one model; one thread at a time. The model must outlive it.
 typedef struct gd_sim gd_sim;
 
-GD_API gd_sim *gd_sim_create(const gd_model *m, gd_error *err);
+/// Create a simulation of model m with the solver options `solver` (copied: step, transitions,
+/// halvings, Newton tolerance, initial state; its duration is the caller's to use). Several
+/// sims with different options may share one model. NULL: the solver section of the case m was
+/// built from. GD_EINVAL for a NULL model, GD_ERANGE for options out of range (naming the key).
+/// Returns NULL on failure. Nullable: solver, err.
+GD_API gd_sim *gd_sim_create(const gd_model *m, const gd_solver_opts *solver, gd_error *err);
 GD_API void gd_sim_free(gd_sim *s);
 
 /// Back to the case's initial state (rest or static), t = 0, counters zeroed.

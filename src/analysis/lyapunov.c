@@ -359,8 +359,8 @@ int gd_lyapunov_gear_from(const gd_case *c, double t_start, const double *start_
   gear_pair g = {0};
   g.dt = dt;
   int rc = GD_OK;
-  g.sim[0] = gd_sim_create(m, err);
-  g.sim[1] = gd_sim_create(m, err);
+  g.sim[0] = gd_sim_create(m, &cl.solver, err);
+  g.sim[1] = gd_sim_create(m, &cl.solver, err);
   g.sw_cap = 64;
   g.sw_t = malloc(g.sw_cap * sizeof(double));
   g.sw_T2 = malloc(g.sw_cap * sizeof(double));

@@ -141,7 +141,7 @@ gd_model *gd_model_create(const gd_case *c, gd_error *err) {
   }
   build_matrices(m);
 
-  /* refuse what the integrator cannot run: non-positive inertias or step */
+  /* refuse what the integrator cannot run: non-positive inertias (the step is the sim's) */
   for (int i = 0; i < GD_NDOF; i++) {
     if (!(m->mat.mass[i] > 0.0) || !isfinite(m->mat.mass[i])) {
       gdi_fail(err, GD_ERANGE, "model: %s: mass or inertia must be > 0, got %g",
@@ -149,11 +149,6 @@ gd_model *gd_model_create(const gd_case *c, gd_error *err) {
       gd_model_free(m);
       return NULL;
     }
-  }
-  if (!(m->c.solver.dt > 0.0)) {
-    gdi_fail(err, GD_ERANGE, "solver.dt: must be > 0 s, got %g", m->c.solver.dt);
-    gd_model_free(m);
-    return NULL;
   }
   warn_resolution(m, err);
   return m;

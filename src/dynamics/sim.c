@@ -148,11 +148,31 @@ static void step_constants_init(gd_sim *s) {
   }
 }
 
-gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
+/* the solver options a sim can run with: a finite step > 0, halvings in [0, 30], a tolerance
+   >= 0 (0: the default 1e-10), known enum values */
+static int check_solver(const gd_solver_opts *o, gd_error *err) {
+  if (!(o->dt > 0.0) || !isfinite(o->dt))
+    GD_FAIL(err, GD_ERANGE, "solver.dt: must be a finite step > 0 s, got %g", o->dt);
+  if (o->max_halvings < 0 || o->max_halvings > 30)
+    GD_FAIL(err, GD_ERANGE, "solver.max_halvings: must be an integer from 0 to 30, got %d",
+            o->max_halvings);
+  if (!(o->newton_tol >= 0.0) || !isfinite(o->newton_tol))
+    GD_FAIL(err, GD_ERANGE, "solver.newton_tol: must be >= 0 (0: the default), got %g",
+            o->newton_tol);
+  if (o->transitions != GD_TRANSITIONS_HALVE && o->transitions != GD_TRANSITIONS_LOCATE)
+    GD_FAIL(err, GD_ERANGE, "solver.transitions: must be halve or locate");
+  if (o->initial_state != GD_INITIAL_REST && o->initial_state != GD_INITIAL_STATIC)
+    GD_FAIL(err, GD_ERANGE, "solver.initial_state: must be rest or static");
+  return GD_OK;
+}
+
+gd_sim *gd_sim_create(const gd_model *m, const gd_solver_opts *solver, gd_error *err) {
   if (!m) {
     gdi_fail(err, GD_EINVAL, "gd_sim_create: model is NULL");
     return NULL;
   }
+  const gd_solver_opts *so = solver ? solver : &gd_model_case(m)->solver;
+  if (check_solver(so, err) != GD_OK) return NULL;
   gd_sim *s = calloc(1, sizeof *s);
   if (!s) {
     gdi_fail(err, GD_ENOMEM, "gd_sim_create: out of memory");
@@ -174,11 +194,11 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   gd_model_get_matrices(m, &mat);
 
   gdi_forces_init(s, c, g, &mat);
-  s->dt = c->solver.dt;
+  s->dt = so->dt;
   s->idt = 1.0 / s->dt;
-  s->maxh = c->solver.max_halvings < 0 ? 0 : (c->solver.max_halvings > 30 ? 30 : c->solver.max_halvings);
-  s->mode = c->solver.transitions;
-  s->init = c->solver.initial_state;
+  s->maxh = so->max_halvings;
+  s->mode = so->transitions;
+  s->init = so->initial_state;
   s->minsub = 1e-9 * s->dt;
   s->KU = 1LL << s->maxh;
   s->hmin = s->dt / (double)s->KU;
@@ -191,7 +211,7 @@ gd_sim *gd_sim_create(const gd_model *m, gd_error *err) {
   double fs = fabs(mat.static_mesh_force);
   if (!(fs > 0.0)) fs = s->kfac * kmean * 1e-9; /* no load: the force of 1 nm of mesh deflection */
   s->fscale = fs;
-  double tol = c->solver.newton_tol > 0.0 ? c->solver.newton_tol : 1e-10;
+  double tol = so->newton_tol > 0.0 ? so->newton_tol : 1e-10;
   s->tolF = tol * fs;
   s->tolq = fmax(1e-5 * fs / (s->kfac * kmean), 1e-15);
   /* the difference form of the residual omits only round-off of the full one (a few ulp of

@@ -302,7 +302,7 @@ static int prepare(run_ctx *x, const gd_case *c, const gd_run_opts *opts, gd_err
     GD_FAIL(err, GD_ERANGE, "solver.dt, solver.duration, output.every: must be > 0, >= 0, >= 1");
   x->model = gd_model_create(cs, err);
   if (!x->model) return err && err->code ? err->code : GD_EINVAL;
-  x->sim = gd_sim_create(x->model, err);
+  x->sim = gd_sim_create(x->model, &cs->solver, err);
   if (!x->sim) return err && err->code ? err->code : GD_ENOMEM;
   int rc = case_yaml(cs, &x->yaml, &(size_t){0}, err);
   if (rc) return rc;

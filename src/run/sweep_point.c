@@ -106,7 +106,7 @@ static int point_build(const gd_sweep_def *d, size_t g, const double *start_q,
   if (rc) return rc;
   p->m = gd_model_create(&p->c, err);
   if (!p->m) return err && err->code ? err->code : GD_EINVAL;
-  p->s = gd_sim_create(p->m, err);
+  p->s = gd_sim_create(p->m, &p->c.solver, err);
   if (!p->s) return err && err->code ? err->code : GD_ENOMEM;
   rc = gd_sim_reset(p->s, err);
   if (rc) return rc;

@@ -130,7 +130,7 @@ static int xc_sim(const char *const *sets, int n, double dt, long nsteps, double
   gd_model_matrices mat;
   gd_model_get_matrices(m, &mat);
   gd_error err = {0};
-  gd_sim *s = gd_sim_create(m, &err);
+  gd_sim *s = gd_sim_create(m, NULL, &err);
   if (!s) {
     fprintf(stderr, "sim: %s\n", err.msg);
     gd_model_free(m);
@@ -262,7 +262,7 @@ static void xc_case(const char *label, const char *const *sets, int n, double dt
   /* the sim's initial state (rest or static, after gd_sim_reset) */
   double y0[NX];
   {
-    gd_sim *s = gd_sim_create(m, NULL);
+    gd_sim *s = gd_sim_create(m, NULL, NULL);
     GD_CHECK(s != NULL);
     if (!s) {
       gd_model_free(m);

@@ -111,7 +111,7 @@ static void fast_path_case(const char *name, const char *const *sets, int n, int
   gd_model *m = gd_test_model(sets, n, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   if (!s) {
     gd_model_free(m);
@@ -177,7 +177,7 @@ static void table_case(const char *const *sets, int n, int want) {
   gd_model *m = gd_test_model(sets, n, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   if (!s) {
     gd_model_free(m);
@@ -213,7 +213,7 @@ static void test_table(void) {
   gd_model *m = gd_test_model(constant, NSETS(constant), NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   if (s) {
     if (s->tab_mode != TABLE_DIRECT) {
@@ -233,7 +233,7 @@ static void test_load_law(void) {
   gd_model *m = gd_test_model(NULL, 0, "load.hysteresis_ratio=0.005");
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   const load_law *L = &s->law;
   GD_CHECK(L->thr_down < L->thr_up);
   GD_CHECK(L->T_high > L->T_low);

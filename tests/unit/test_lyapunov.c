@@ -488,7 +488,7 @@ static void check_gear_from(void) {
 
   /* the rest state of the case with gear 1 displaced radially by 5 um: another trajectory */
   gd_model *m = gd_model_create(&c, &err);
-  gd_sim *s = m ? gd_sim_create(m, &err) : NULL;
+  gd_sim *s = m ? gd_sim_create(m, NULL, &err) : NULL;
   GD_CHECK(s != NULL);
   if (s) {
     GD_CHECK_STATUS(gd_sim_reset(s, &err), GD_OK);

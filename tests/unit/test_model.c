@@ -92,7 +92,7 @@ static void test_static_and_rigid_rolling(void) {
   const gd_geometry *g = gd_model_geometry(m);
   gd_model_matrices mat;
   gd_model_get_matrices(m, &mat);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   const gd_state *st = gd_sim_state(s);
   double rb1 = g->gear[0].base_radius, rb2 = g->gear[1].base_radius, bb = g->base_helix_angle;
@@ -180,7 +180,7 @@ static void test_free_flight_and_locate(void) {
                mat.mesh_vector[GD_DOF_THX2] * mat.load_torque0 / J2;
   double tc = sqrt(2.0 * b / pdd); /* closed-form contact time */
   printf("free flight: contact at t = %.15g s\n", tc);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   const gd_state *st = gd_sim_state(s);
   GD_CHECK_EQ_INT(st->contact, 0);
@@ -225,7 +225,7 @@ static void test_free_flight_and_locate(void) {
   m = make(halve, NSETS(flight_sets));
   GD_CHECK(m != NULL);
   if (!m) return;
-  s = gd_sim_create(m, NULL);
+  s = gd_sim_create(m, NULL, NULL);
   for (int n = 0; n <= n_before; n++) GD_CHECK_STATUS(gd_sim_step(s, NULL), GD_OK);
   te = gd_sim_last_event_time(s);
   printf("halve: event at %.15g s, error %.3g s (dt/2^8 = %.3g s)\n", te, te - tc, 1e-5 / 256);
@@ -258,7 +258,7 @@ static void test_speed_limit(void) {
     if (Tf * (mid - sin(om * mid) / om) < 0.01 * w1 * Jeq) lo = mid; else hi = mid;
   }
   double t_rigid = 0.5 * (lo + hi);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   gd_error err = {0};
   int rc = GD_OK;
@@ -308,7 +308,7 @@ static void test_divergence(void) {
   gd_model *m = make(sets, NSETS(sets));
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   gd_error err = {0};
   int rc = GD_OK;
   for (int n = 0; n < 100000 && rc == GD_OK; n++) rc = gd_sim_step(s, &err);
@@ -339,7 +339,7 @@ static void test_mesh_table_inline(void) {
     const gd_mesh *mesh = gd_model_mesh(m);
     double w1 = gd_model_geometry(m)->gear[0].initial_speed, kmin, kmean, kmax;
     gd_mesh_stats(mesh, &kmin, &kmean, &kmax);
-    gd_sim *s = gd_sim_create(m, NULL);
+    gd_sim *s = gd_sim_create(m, NULL, NULL);
     const gd_state *st = gd_sim_state(s);
     double worst = 0.0;
     for (int n = 0; n < 3000; n++) {
@@ -357,6 +357,58 @@ static void test_mesh_table_inline(void) {
   }
 }
 
+/* the solver options are the sim's own argument: one model serves several steps; a sim given
+   the options of another case runs bit for bit as the sim of that case's own model; options
+   out of range are refused naming the key */
+static void test_solver_options_apart(void) {
+  const char *fine[] = {"solver.dt=5e-6"};
+  gd_model *m = make(NULL, 0), *mf = make(fine, NSETS(fine));
+  GD_CHECK(m != NULL && mf != NULL);
+  if (!m || !mf) {
+    gd_model_free(m);
+    gd_model_free(mf);
+    return;
+  }
+  gd_solver_opts so = gd_model_case(mf)->solver;
+  gd_error err = {0};
+  gd_sim *a = gd_sim_create(m, &so, &err), *b = gd_sim_create(mf, NULL, &err);
+  GD_CHECK(a != NULL && b != NULL);
+  int rc = GD_OK;
+  for (int n = 0; a && b && rc == GD_OK && n < 400; n++) {
+    rc = gd_sim_step(a, &err);
+    if (rc == GD_OK) rc = gd_sim_step(b, &err);
+  }
+  GD_CHECK_STATUS(rc, GD_OK);
+  if (a && b) {
+    const gd_state *sa = gd_sim_state(a), *sb = gd_sim_state(b);
+    GD_CHECK_CLOSE(sa->t, 400 * 5e-6, 1e-15, 0.0);
+    GD_CHECK(memcmp(sa->q, sb->q, sizeof sa->q) == 0 && memcmp(sa->v, sb->v, sizeof sa->v) == 0);
+  }
+  gd_sim_free(a);
+  gd_sim_free(b);
+
+  const struct {
+    const char *key;
+    gd_solver_opts o;
+  } bad[] = {
+      {"solver.dt", {.dt = 0.0, .max_halvings = 8}},
+      {"solver.dt", {.dt = HUGE_VAL, .max_halvings = 8}},
+      {"solver.max_halvings", {.dt = 1e-5, .max_halvings = 31}},
+      {"solver.newton_tol", {.dt = 1e-5, .max_halvings = 8, .newton_tol = -1.0}},
+      {"solver.transitions", {.dt = 1e-5, .max_halvings = 8, .transitions = (gd_transitions)7}},
+  };
+  for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+    gd_error e = {0};
+    gd_sim *s = gd_sim_create(m, &bad[i].o, &e);
+    GD_CHECK(s == NULL);
+    GD_CHECK_EQ_INT(e.code, GD_ERANGE);
+    GD_CHECK(strncmp(e.msg, bad[i].key, strlen(bad[i].key)) == 0);
+    gd_sim_free(s);
+  }
+  gd_model_free(m);
+  gd_model_free(mf);
+}
+
 int main(void) {
   test_matrices();
   test_static_and_rigid_rolling();
@@ -364,5 +416,6 @@ int main(void) {
   test_speed_limit();
   test_divergence();
   test_mesh_table_inline();
+  test_solver_options_apart();
   return gd_test_summary();
 }

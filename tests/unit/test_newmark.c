@@ -37,7 +37,7 @@ static void test_sdof(void) {
   if (!m) return;
   gd_model_matrices mat;
   gd_model_get_matrices(m, &mat);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   const gd_state *st = gd_sim_state(s);
   double q[GD_NDOF], v[GD_NDOF];
   memcpy(q, st->q, sizeof q);
@@ -96,7 +96,7 @@ static double coupled_error(double dt, double T, double *energy_drift) {
   gd_model_get_matrices(m, &mat);
   gd_mode modes[GD_NDOF];
   gd_model_modes(m, modes, NULL);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   const gd_state *st = gd_sim_state(s);
   double q0[GD_NDOF], v0[GD_NDOF], q[GD_NDOF], d0[GD_NDOF] = {0};
   memcpy(q0, st->q, sizeof q0);
@@ -232,7 +232,7 @@ static void test_forced_response(void) {
   double X[24];
   complex_solve(A, X);
 
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   const gd_state *st = gd_sim_state(s);
   /* transient: slowest decay ~ zeta w ~ 100 1/s; 0.3 s leaves e^-30 */
   int per = 1000; /* steps per drive period (10 ms) */
@@ -275,7 +275,7 @@ static void test_determinism(const char *transitions) {
   gd_model *m = make(sets, NSETS(sets), transitions);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *a = gd_sim_create(m, NULL), *b = gd_sim_create(m, NULL), *c = gd_sim_create(m, NULL);
+  gd_sim *a = gd_sim_create(m, NULL, NULL), *b = gd_sim_create(m, NULL, NULL), *c = gd_sim_create(m, NULL, NULL);
   int n1 = 3000, n2 = 3000;
   gd_sim_snapshot snap;
   for (int n = 0; n < n1; n++) {
@@ -319,7 +319,7 @@ static void test_determinism_relay(void) {
   gd_model *m = make(NULL, 0, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *a = gd_sim_create(m, NULL), *c = gd_sim_create(m, NULL);
+  gd_sim *a = gd_sim_create(m, NULL, NULL), *c = gd_sim_create(m, NULL, NULL);
   gd_sim_snapshot snap;
   for (int n = 0; n < 114000; n++) gd_sim_step(a, NULL);
   GD_CHECK_STATUS(gd_sim_save(a, &snap, NULL), GD_OK);
@@ -349,7 +349,7 @@ static void test_schedule(void) {
   if (!m) return;
   gd_model_matrices mat;
   gd_model_get_matrices(m, &mat);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   double times[3] = {0.0, 3.3333333e-5, 7.77e-5};
   double levels[3] = {mat.load_torque0, 1.1 * mat.load_torque0, mat.load_torque0};
   GD_CHECK_STATUS(gd_sim_set_load_schedule(s, times, levels, 3, NULL), GD_OK);
@@ -402,7 +402,7 @@ static double residual_check(const char *const *sets, int n, int nsteps, double 
     vmax = fmax(vmax, fabs(mat.mesh_vector[i]) * w);
   }
   *kink = kf * kmax * fmax(1e-5 * fabs(mat.static_mesh_force) / (kf * kmean), 1e-15) * vmax;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   const gd_state *st = gd_sim_state(s);
   double worst = 0.0;
   for (int k = 0; k < nsteps; k++) {
@@ -464,7 +464,7 @@ static void test_phase_tables(void) {
   const gd_geometry *g = gd_model_geometry(m);
   gd_model_matrices mat;
   gd_model_get_matrices(m, &mat);
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   const gd_state *st = gd_sim_state(s);
   double q[GD_NDOF], v[GD_NDOF];
   memcpy(q, st->q, sizeof q);
@@ -507,7 +507,7 @@ static void test_sliding_counters(void) {
   gd_model *m = make(NULL, 0, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   gd_sim_stats st = {0};
   double t_first = -1.0;
   for (int n = 0; n < 130000; n++) {
@@ -532,7 +532,7 @@ static void test_sliding_counters(void) {
   m = make(hyst, 1, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  s = gd_sim_create(m, NULL);
+  s = gd_sim_create(m, NULL, NULL);
   for (int n = 0; n < 130000; n++) GD_CHECK_STATUS(gd_sim_step(s, NULL), GD_OK);
   gd_sim_get_stats(s, &st);
   printf("hysteresis 0.1 %%: %llu switches, %llu sliding, %.3g s sliding\n", st.load_switches,
@@ -555,7 +555,7 @@ static void test_one_correction(void) {
   gd_model *m = make(paper, 1, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *s = gd_sim_create(m, NULL);
+  gd_sim *s = gd_sim_create(m, NULL, NULL);
   GD_CHECK(s != NULL);
   int rc = GD_OK;
   for (int k = 0; s && k < 100000 && rc == GD_OK; k++) rc = gd_sim_step(s, NULL);
@@ -585,7 +585,7 @@ static void acceptance_bound(const char *name, const char *const *sets, int n, i
   gd_model *m = make(sets, n, NULL);
   GD_CHECK(m != NULL);
   if (!m) return;
-  gd_sim *a = gd_sim_create(m, NULL), *b = gd_sim_create(m, NULL);
+  gd_sim *a = gd_sim_create(m, NULL, NULL), *b = gd_sim_create(m, NULL, NULL);
   GD_CHECK(a != NULL && b != NULL);
   if (!a || !b) return;
   unsigned long long cnt[4] = {0};

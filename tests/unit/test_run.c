@@ -246,7 +246,7 @@ static void poincare_checks(void) {
   gd_series s;
   GD_CHECK_STATUS(gd_series_read(dir, "poincare", &s, &err), GD_OK);
   gd_model *m = gd_model_create(&c, &err);
-  gd_sim *sim = m ? gd_sim_create(m, &err) : NULL;
+  gd_sim *sim = m ? gd_sim_create(m, NULL, &err) : NULL;
   GD_CHECK(sim != NULL);
   if (sim && s.n >= 2) {
     double t1 = 2 * M_PI / c.drive.frequency;
