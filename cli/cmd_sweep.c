@@ -245,7 +245,7 @@ int cmd_sweep(int argc, char **argv) {
   if (mpi) MPI_Finalize();
 #endif
   if (st == GD_EINTERRUPT || *stop) return st == GD_OK ? CLI_OK : CLI_INTERRUPTED;
-  /* OUTDIR not creatable is a refusal before any work (SPEC.md §3: exit 2); any other status
+  /* OUTDIR not creatable is a refusal before any work (the README's exit statuses: 2); any other status
      of the run itself is a failure during it */
   if (st == GD_EOUTDIR) return CLI_USAGE;
   return st == GD_OK ? CLI_OK : (cli_exit_status(st) == CLI_USAGE ? CLI_FAIL : cli_exit_status(st));

@@ -179,9 +179,8 @@ typedef struct gd_lyap_result {
   double window;       ///< time covered, intervals * interval
   double interval;     ///< time between renormalisations
   size_t intervals;    ///< renormalisations done
-  /* added with the fitted estimate (fields appended, the ones above keep their place) */
-  double running_final;  ///< S(T)/T, the final running estimate (the former `largest`)
-  double running_spread; ///< half the range of S(t)/t over the tail (the former `uncertainty`)
+  double running_final;  ///< S(T)/T, the final running estimate (not the fit)
+  double running_spread; ///< half the range of S(t)/t over the tail (not the fit's error)
   double fit_offset;     ///< intercept of the fit at t0: ln of the initial alignment (<= ~0)
   double fit_from;       ///< time from t0 where the fitted tail starts
   size_t fit_blocks;     ///< blocks of the standard error (0: too few intervals, uncertainty NaN)

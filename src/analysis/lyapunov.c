@@ -161,7 +161,7 @@ int gd_lyapunov_benettin(const gd_lyap_ops *ops, void *ctx, const gd_lyap_opts *
   if (k0 >= K) k0 = K - 1;
   fit_tail(growth, K, k0, opts->interval, out);
 
-  /* the former spread: half the range of the running estimate over the tail */
+  /* the running spread: half the range of the running estimate over the tail */
   double lo = GD_INF, hi = -GD_INF, run = 0;
   for (size_t k = 0; k < K; k++) {
     run += growth[k];
@@ -203,8 +203,8 @@ done:
    so that the re-run can start from a given state, e.g. a continued sweep point's). */
 /* Two sims of the same model (events located). The reference runs the load controller and
    records its switches during each interval; the copy gets them as a prescribed schedule
-   before it runs the same interval, so T2(t) is an input shared by both (open loop, MODEL.md
-   §4.6). The state is (q, v), 24 values. */
+   before it runs the same interval, so T2(t) is an input shared by both (open loop,
+   doc/analysis.md "Largest Lyapunov exponent"). The state is (q, v), 24 values. */
 enum { GEAR_DIM = 2 * GD_NDOF };
 
 typedef struct gear_pair {
@@ -327,7 +327,7 @@ int gd_lyapunov_gear_from(const gd_case *c, double t_start, const double *start_
     GD_FAIL(err, GD_EINVAL, "lyapunov: start time must be finite");
 
   /* the case with every transition located: the vector field is continuous in p, so the
-     two-trajectory estimate needs no saltation (MODEL.md §6) */
+     two-trajectory estimate needs no saltation (doc/analysis.md "Largest Lyapunov exponent") */
   gd_case cl = *c;
   cl.solver.transitions = GD_TRANSITIONS_LOCATE;
   double from = gdi_steady_from(&cl);

@@ -133,7 +133,7 @@ int gd_regime_classify(const double *x, size_t n, double scale, unsigned long se
 
   /* the 0-1 test, where there are enough samples for it */
   if (n >= GD_REGIME_MIN_SAMPLES) {
-    gd_error e = {0};
+    gd_error e = gdi_error_child(err);
     if (gd_zero_one_test(x, n, 100, seed, &out->zero_one, &e) != GD_OK) {
       out->zero_one.K = out->zero_one.K_q1 = out->zero_one.K_q3 = GD_NAN;
       out->zero_one.samples = n;

@@ -206,7 +206,7 @@ static inline __attribute__((always_inline)) int fast_accept(gd_sim *s, const ja
      round-off (its differences cancel k h, k e, c_m e', lam da), so where the two differ it
      is the bound that is right, and only for a remainder within round-off of the
      tolerance can their decisions differ (gdi_sim_exact_test counts that). The bound is
-     known ~30 cycles before the exact value (the iterate's table lookup), and its branch
+     known before the exact value (it needs no table lookup of the iterate), and its branch
      gates the end of the step. Without a cubic table k2max is +inf and the bound NaN or
      inf: no. Grouped by powers of the correction, for a short chain to the branch */
   const double ak0 = fabs(k0), cmo = onl ? s->cm : 0.0;

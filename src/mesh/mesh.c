@@ -488,7 +488,7 @@ static gd_mesh *build_pe(const gd_case *c, const gd_geometry *g, const gdi_mesh_
   }
   static const char *const gkey[2] = {"gear1", "gear2"};
   for (int i = 0; i < 2; i++) {
-    gd_error e = {0};
+    gd_error e = gdi_error_child(err); /* its message is prefixed below; warnings pass */
     int rc = gdi_pem_tooth_init(&t[i], &d[i], &e);
     if (rc) {
       /* the tooth module names its input; prefix the gear */

@@ -106,7 +106,7 @@ static int write_summary(const char *path, const gd_case *c, const gd_model *mod
   s.run.halved_or_located_events = st->events;
   s.run.simulated_s = t_end;
   s.run.wall_s = wall;
-  /* the load law's sliding-mode fallback over the whole run (MODEL.md §4) */
+  /* the load law's sliding-mode fallback over the whole run (doc/theory.md §6) */
   s.run.sliding_mode.switches = st->sliding_switches;
   s.run.sliding_mode.time_s = st->sliding_time;
   s.run.sliding_mode.active = st->sliding_time > 0 || st->sliding_switches > 0;

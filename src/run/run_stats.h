@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* run_stats.h: steady-state statistics of summary.json (SPEC.md §5) and Poincaré sampling, shared by simulate and sweeps */
+/* run_stats.h: steady-state statistics of summary.json (README, "Outputs of simulate") and Poincaré sampling, shared by simulate and sweeps */
 #ifndef GEARDYN_SRC_RUN_STATS_H_
 #define GEARDYN_SRC_RUN_STATS_H_
 

@@ -60,7 +60,7 @@ check "bad case creates no parent either" test ! -e "$work/new"
 : > "$work/afile"
 "$bin" simulate "${short[@]}" -o "$work/afile" --quiet 2> /dev/null
 check "file as OUTDIR exits 2" test $? -eq 2
-# OUTDIRs that cannot be created are refused before any work, exit 2 (SPEC.md §3), not a run
+# OUTDIRs that cannot be created are refused before any work, exit 2 (the README's exit statuses), not a run
 # failure: a 300-character name, and on Linux one in /proc, which root's access() passes and
 # only mkdir refuses
 long="$work/$(printf 'x%.0s' $(seq 300))"

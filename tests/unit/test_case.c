@@ -65,7 +65,7 @@ static void test_schema(void) {
   gd_error err = {0};
   GD_CHECK_STATUS(gd_case_validate(&c, &err), GD_OK);
 
-  /* keys: unique, "section.key", found again by name; the schema has all SPEC.md §4 keys */
+  /* keys: unique, "section.key", found again by name; the schema has every key of doc/case-file.md */
   size_t n = gd_case_key_count();
   GD_CHECK(n >= 80 && n <= GD_CASE_KEYS_MAX);
   for (size_t i = 0; i < n; i++) {
@@ -80,7 +80,7 @@ static void test_schema(void) {
                         "solver.initial_state", "output.format", "analysis.seed"};
   for (size_t i = 0; i < sizeof must / sizeof must[0]; i++) GD_CHECK(gd_case_key_index(must[i]) >= 0);
 
-  /* the defaults of SPEC.md §8, read back through the table */
+  /* the defaults of doc/paper-reproduction.md, read back through the table */
   double v;
   GD_CHECK_STATUS(gd_case_get_number(&c, "gear1.mass", &v, &err), GD_OK);
   GD_CHECK(v == 88.0934);

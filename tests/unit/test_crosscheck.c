@@ -18,7 +18,7 @@
 enum { NX = 2 * GD_NDOF, NLEV = 5 };
 
 /* the model's data as the right-hand side needs it, taken from the public API only; the
-   equations are transcribed from MODEL.md §4 and doc/theory.md §3-4, not from src/sim.c */
+   equations are transcribed from doc/theory.md §3-4, not from src/dynamics/ */
 typedef struct xc_rhs {
   const gd_model *m;
   const gd_mesh *mesh;

@@ -72,7 +72,7 @@ static bool has(const cJSON *o, const char *key) {
   return cJSON_GetObjectItemCaseSensitive(o, key) != NULL;
 }
 
-/* every key of SPEC.md §5 */
+/* every key of summary.json (README, "Outputs of simulate"; src/io/summary.c) */
 static void check_keys(const cJSON *j) {
   static const char *const top[] = {"geardyn_version", "status", "case", "run",
                                     "steady_state", "poincare"};
