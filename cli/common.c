@@ -42,16 +42,6 @@ void cli_warn(void *ctx, const char *message) {
   atomic_flag_clear(&lock);
 }
 
-int cli_usage_error(const char *command, const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  fprintf(stderr, "geardyn: %s: ", command);
-  vfprintf(stderr, fmt, ap);
-  fprintf(stderr, "\n(see 'geardyn help %s')\n", command);
-  va_end(ap);
-  return CLI_USAGE;
-}
-
 int cli_load_case(const char *path, char **sets, int nsets, gd_case *c) {
   gd_error err = {0};
   err.warn = cli_warn;

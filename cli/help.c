@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /* help.c: the help text of every command of the synopsis ("geardyn help COMMAND"; README,
-   "Commands"; doc/geardyn.1) */
+   "Commands"; doc/geardyn.1), and the usage-error message that points to it */
+#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -211,4 +212,15 @@ int cli_print_help(const char *command) {
   if (!text) return cli_usage_error("help", "no such command '%s'", command ? command : "");
   fputs(text, stdout);
   return CLI_OK;
+}
+
+/* a usage error of command: the message, where to read more; CLI_USAGE (exit 2) */
+int cli_usage_error(const char *command, const char *fmt, ...) {
+  va_list ap;
+  va_start(ap, fmt);
+  fprintf(stderr, "geardyn: %s: ", command);
+  vfprintf(stderr, fmt, ap);
+  fprintf(stderr, "\n(see 'geardyn help %s')\n", command);
+  va_end(ap);
+  return CLI_USAGE;
 }

@@ -5,7 +5,6 @@
 #define _XOPEN_SOURCE 700
 #include <errno.h>
 #include <limits.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,36 +13,6 @@
 
 #include "cli.h"
 #include "report.h"
-
-/* ---- messages ---- */
-
-void report_error(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  fputs("geardyn: report: ", stderr);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
-  va_end(ap);
-}
-
-void report_warning(const char *fmt, ...) {
-  va_list ap;
-  va_start(ap, fmt);
-  fputs("geardyn: warning: ", stderr);
-  vfprintf(stderr, fmt, ap);
-  fputc('\n', stderr);
-  va_end(ap);
-}
-
-void report_note(report_case *rc, const char *fmt, ...) {
-  char text[256];
-  va_list ap;
-  va_start(ap, fmt);
-  vsnprintf(text, sizeof text, fmt, ap);
-  va_end(ap);
-  report_warning("%s: %s", rc->outdir, text);
-  if (rc->nnotes < REPORT_MAX_NOTES) snprintf(rc->notes[rc->nnotes++], sizeof rc->notes[0], "%s", text);
-}
 
 /* ---- links between pages ---- */
 

@@ -21,14 +21,6 @@
    and four passes per half-pixel cell reproduce that (1 - (1 - a)^8 per pixel) */
 #define PHASE_DEPTH 4
 
-int report_column(const char *name) {
-  for (int i = 0; i < GD_COLUMNS; i++) {
-    const char *c = gd_column_name(i);
-    if (c && strcmp(c, name) == 0) return i;
-  }
-  return -1;
-}
-
 /* first row with t >= t0 (binary search, t increasing) */
 static size_t row_at(const gd_series *s, int ct, double t0) {
   size_t lo = 0, hi = s->n;
@@ -324,26 +316,6 @@ static void draw_mesh(void *ctx) {
 }
 
 /* ---- the figures of one case ---- */
-
-static int add_figure(report_case *rc, const char *name, const char *caption) {
-  if (rc->nfigures >= REPORT_MAX_FIGURES) return -1;
-  report_figure *f = &rc->figures[rc->nfigures++];
-  snprintf(f->name, sizeof f->name, "%s", name);
-  snprintf(f->caption, sizeof f->caption, "%s", caption);
-  return 0;
-}
-
-int report_draw_figure(const char *stage, report_case *rc, const char *name, const char *caption,
-                       int h, plot_draw_fn draw, void *ctx) {
-  char base[2400], msg[512];
-  snprintf(base, sizeof base, "%s/%s/%s", stage, rc->name, name);
-  if (plot_figure(base, FIG_W, h, draw, ctx, msg, sizeof msg) != 0) {
-    report_error("%s", msg);
-    return -1;
-  }
-  add_figure(rc, name, caption);
-  return 0;
-}
 
 static void case_data_free(case_data *d) {
   gd_series_free(&d->ts);

@@ -20,7 +20,7 @@
 #ifndef GEARDYN_SRC_DYNAMICS_FORCES_H_
 #define GEARDYN_SRC_DYNAMICS_FORCES_H_
 
-#include "sim_internal.h"
+#include "dynamics.h"
 
 /* |ord (phi1 - reference)| below which the STE's slow phase comes from its Taylor series about
    the reference: terms to d^5 (sin) and d^4 (cos) leave d^7/5040, d^6/720 < 1.4e-21 */

@@ -258,7 +258,7 @@ static gd_mesh *mesh_alloc(size_t n, double period, gd_error *err) {
 }
 
 /* node values from the samples, the periodic spline, and the statistics */
-static int mesh_finish(gd_mesh *m, gd_error *err) {
+static int table_finish(gd_mesh *m, gd_error *err) {
   double sum = 0;
   m->k_min = (double)GD_INF, m->k_max = -(double)GD_INF;
   for (size_t i = 0; i < m->n; i++) {
@@ -552,7 +552,7 @@ static gd_mesh *build_pe(const gd_case *c, const gd_geometry *g, const gdi_mesh_
     m->cubic = sl.tb > 0;
     rc = slice_positions(m, &sl, &pf, scale);
     if (rc) gdi_fail(err, rc, "mesh: contact below the active flank");
-    if (!rc) rc = mesh_finish(m, err);
+    if (!rc) rc = table_finish(m, err);
     if (rc) {
       gd_mesh_free(m);
       m = NULL;
@@ -618,7 +618,7 @@ gd_mesh *gdi_mesh_create_opts(const gd_case *c, const gd_geometry *g, const gdi_
   m->model = c->mesh.model;
   m->pairs = sl.pairs;
   m->cubic = sl.tb > 0;
-  if (mesh_finish(m, err)) {
+  if (table_finish(m, err)) {
     gd_mesh_free(m);
     return NULL;
   }

@@ -1,5 +1,5 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* sim_internal.h: the simulation's private types (struct gd_sim, its state buffers and step
+/* dynamics.h: the simulation's private types (struct gd_sim, its state buffers and step
    history), the periodic phases and the inline k_m table, and the functions the dynamics
    files share: forces.c (equations of motion), newmark.c (the step), events.c (event
    functions, location and refinement), sim.c (lifecycle, the stepping loop, queries) */
