@@ -103,43 +103,72 @@ static size_t column_set(const int *use, size_t n, int *cols) {
   return m;
 }
 
-int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out,
-               gd_error *err) {
-  if (!outdir || !out) GD_FAIL(err, GD_EINVAL, "analyze: no output directory or result");
+/* one analysis of an OUTDIR: its inputs, the steady window and the series resampled on it */
+typedef struct {
+  const char *outdir;
   gd_analyze_opts o;
-  gd_analyze_opts_default(&o);
-  if (opts) o = *opts;
-  if (!o.observable) o.observable = "dte";
-  if (!(o.lyapunov_max_s > 0)) o.lyapunov_max_s = 2.0;
+  int ic_t, ic_obs, ic_p, ic_th; /* column indices of t, the observable, p and thx1 */
+  gd_case c;                     /* the case stored in OUTDIR */
+  char run_status[32];           /* of its summary.json; "" if there is none */
+  double t_stop;
+  char ts_path[GD_PATH_MAX + 64];
+  gd_series ts, ps;   /* the time series and the Poincare samples */
+  double period, from, h; /* drive period, window start, output step */
+  size_t m;           /* samples in the window */
+  double *y, *th;     /* observable and absolute gear-1 angle on the window's uniform grid */
+  gd_spectrum sp, so; /* spectrum and order spectrum */
+  size_t p0, np;      /* the Poincare samples in the window: their first and their count */
+  double lo, hi;      /* the observable's range over the window */
+} analyze_run;
+
+static void analyze_run_free(analyze_run *r) {
+  gd_spectrum_free(&r->sp);
+  gd_spectrum_free(&r->so);
+  free(r->y);
+  free(r->th);
+  gd_series_free(&r->ts);
+  gd_series_free(&r->ps);
+}
+
+/* the options in use (defaults for what is unset), the result cleared and the columns */
+static int analyze_setup(const gd_analyze_opts *opts, analyze_run *r, gd_analysis *out,
+                         gd_error *err) {
+  gd_analyze_opts_default(&r->o);
+  if (opts) r->o = *opts;
+  if (!r->o.observable) r->o.observable = "dte";
+  if (!(r->o.lyapunov_max_s > 0)) r->o.lyapunov_max_s = 2.0;
   memset(out, 0, sizeof *out);
   out->zero_one.K = out->zero_one.K_q1 = out->zero_one.K_q3 = GD_NAN;
   out->lyapunov.largest = out->lyapunov.uncertainty = out->lyapunov.block_stderr = GD_NAN;
   out->period_residual = GD_NAN;
 
-  int ic_t = column_index("t"), ic_obs = column_index(o.observable);
-  int ic_p = column_index("p"), ic_th = column_index("thx1");
-  if (ic_obs < 0) GD_FAIL(err, GD_EINVAL, "analyze: unknown observable '%s'", o.observable);
-  snprintf(out->observable, sizeof out->observable, "%s", o.observable);
+  r->ic_t = column_index("t");
+  r->ic_obs = column_index(r->o.observable);
+  r->ic_p = column_index("p");
+  r->ic_th = column_index("thx1");
+  if (r->ic_obs < 0) GD_FAIL(err, GD_EINVAL, "analyze: unknown observable '%s'", r->o.observable);
+  snprintf(out->observable, sizeof out->observable, "%s", r->o.observable);
+  return GD_OK;
+}
 
-  /* inputs: the case stored in OUTDIR and its two series */
-  gd_case c;
-  gd_case_default(&c);
-  int rc = gd_outdir_case(outdir, &c, err);
+/* inputs: the case stored in OUTDIR, its run status and its two series */
+static int load_outdir(analyze_run *r, gd_error *err) {
+  const char *outdir = r->outdir;
+  gd_case_default(&r->c);
+  int rc = gd_outdir_case(outdir, &r->c, err);
   if (rc != GD_OK) return rc;
   /* the run's own summary: a corrupt one is refused, an unfinished run is warned about below */
-  char run_status[32];
-  double t_stop;
-  rc = read_run_status(outdir, run_status, sizeof run_status, &t_stop, err);
+  rc = read_run_status(outdir, r->run_status, sizeof r->run_status, &r->t_stop, err);
   if (rc != GD_OK) return rc;
   /* both series must be there: OUTDIR is not a complete output otherwise (refused, not a
      read failure) */
-  char ts_path[GD_PATH_MAX + 64], pc_path[GD_PATH_MAX + 64];
-  rc = gdi_path_join(ts_path, sizeof ts_path, outdir, "timeseries.h5", err);
-  if (!rc && !gdi_fs_exists(ts_path))
-    rc = gdi_path_join(ts_path, sizeof ts_path, outdir, "timeseries.csv", err);
+  char pc_path[GD_PATH_MAX + 64];
+  rc = gdi_path_join(r->ts_path, sizeof r->ts_path, outdir, "timeseries.h5", err);
+  if (!rc && !gdi_fs_exists(r->ts_path))
+    rc = gdi_path_join(r->ts_path, sizeof r->ts_path, outdir, "timeseries.csv", err);
   if (!rc) rc = gdi_path_join(pc_path, sizeof pc_path, outdir, "poincare.csv", err);
   if (rc) return rc;
-  if (!gdi_fs_exists(ts_path))
+  if (!gdi_fs_exists(r->ts_path))
     GD_FAIL(err, GD_EFORMAT, "%s: no timeseries.h5 or timeseries.csv: not a complete output "
             "directory of geardyn simulate", outdir);
   if (!gdi_fs_exists(pc_path))
@@ -148,123 +177,139 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   /* only the columns used below (t, the observable, p, thx1; the Poincare samples: t and the
      observable): a 100 s run's series is 32 columns of 16 MB each. Each index once (the
      observable may be one of the others). */
-  const int ts_use[4] = {ic_t, ic_obs, ic_p, ic_th}, ps_use[2] = {ic_t, ic_obs};
+  const int ts_use[4] = {r->ic_t, r->ic_obs, r->ic_p, r->ic_th}, ps_use[2] = {r->ic_t, r->ic_obs};
   int ts_cols[GD_COLUMNS], ps_cols[GD_COLUMNS];
   size_t nts = column_set(ts_use, 4, ts_cols), nps = column_set(ps_use, 2, ps_cols);
-  gd_series ts = {0}, ps = {0};
-  rc = gd_series_read_columns(outdir, "timeseries", ts_cols, nts, &ts, err);
+  rc = gd_series_read_columns(outdir, "timeseries", ts_cols, nts, &r->ts, err);
   if (rc != GD_OK) return rc;
-  rc = gd_series_read_columns(outdir, "poincare", ps_cols, nps, &ps, err);
-  if (rc != GD_OK) {
-    gd_series_free(&ts);
-    return rc;
-  }
-  double *y = NULL, *th = NULL;
-  gd_spectrum sp = {0}, so = {0};
+  return gd_series_read_columns(outdir, "poincare", ps_cols, nps, &r->ps, err);
+}
 
-  /* the steady-state window: an integer number of drive-torque periods */
-  const double *t = ts.col[ic_t];
-  size_t n = ts.n;
-  double period = 2.0 * M_PI / c.drive.frequency;
-  double from = gdi_steady_from(&c);
-  if (n < 8) {
-    rc = gdi_fail(err, GD_EFORMAT, "%s: holds %zu rows, too few to analyse (at least 8)",
-                  ts_path, n);
-    goto done;
-  }
+/* the steady-state window: an integer number of drive-torque periods */
+static int steady_window(analyze_run *r, gd_analysis *out, gd_error *err) {
+  const double *t = r->ts.col[r->ic_t];
+  size_t n = r->ts.n;
+  double period = 2.0 * M_PI / r->c.drive.frequency;
+  double from = gdi_steady_from(&r->c);
+  if (n < 8)
+    GD_FAIL(err, GD_EFORMAT, "%s: holds %zu rows, too few to analyse (at least 8)", r->ts_path,
+            n);
   from = fmax(from, t[0]);
   double nper = floor((t[n - 1] - from) / period + 1e-9);
-  if (nper < 1) {
-    rc = gdi_fail(err, GD_ERANGE,
-                  "analyze: the steady-state window (%g s to %g s) is shorter than one drive "
-                  "period (%g s)", from, t[n - 1], period);
-    goto done;
-  }
+  if (nper < 1)
+    GD_FAIL(err, GD_ERANGE,
+            "analyze: the steady-state window (%g s to %g s) is shorter than one drive "
+            "period (%g s)", from, t[n - 1], period);
   double span = nper * period, h = (t[n - 1] - t[0]) / (double)(n - 1);
   size_t m = (size_t)floor(span / h + 1e-6);
-  if (m < 8) {
-    rc = gdi_fail(err, GD_ERANGE, "analyze: the steady window holds only %zu samples", m);
-    goto done;
-  }
+  if (m < 8) GD_FAIL(err, GD_ERANGE, "analyze: the steady window holds only %zu samples", m);
   out->window_from = from;
   out->window_to = from + span;
   /* a run that stopped early: analysed as far as it went, with a warning saying so */
-  if (!run_status[0])
+  if (!r->run_status[0])
     gdi_warn(err, "%s: no summary.json: the run did not finish; the analysis covers what it "
-             "wrote, %g s to %g s", outdir, out->window_from, out->window_to);
-  else if (strcmp(run_status, "complete") != 0)
+             "wrote, %g s to %g s", r->outdir, out->window_from, out->window_to);
+  else if (strcmp(r->run_status, "complete") != 0)
     gdi_warn(err, "%s: the run was %s at t = %g s; the analysis covers %g s to %g s of it",
-             outdir, run_status, isfinite(t_stop) ? t_stop : t[n - 1], out->window_from,
-             out->window_to);
+             r->outdir, r->run_status, isfinite(r->t_stop) ? r->t_stop : t[n - 1],
+             out->window_from, out->window_to);
   out->drive_period = period;
   out->drive_frequency = 1.0 / period;
+  r->period = period;
+  r->from = from;
+  r->h = h;
+  r->m = m;
+  return GD_OK;
+}
 
-  /* observable and absolute gear-1 angle on a uniform grid over the window */
-  y = malloc(m * sizeof *y);
-  th = malloc(m * sizeof *th);
-  if (!y || !th) {
-    rc = gdi_fail(err, GD_ENOMEM, "analyze: out of memory for %zu samples", m);
-    goto done;
-  }
-  if ((rc = resample(t, ts.col[ic_obs], n, from, h, m, y, err)) != GD_OK) goto done;
-  if ((rc = resample(t, ts.col[ic_th], n, from, h, m, th, err)) != GD_OK) goto done;
-  double w10 = 2.0 * M_PI * c.drive.initial_speed_hz;
+/* observable and absolute gear-1 angle on a uniform grid over the window; the mesh
+   frequency from the gear's mean speed */
+static int resample_window(analyze_run *r, gd_analysis *out, gd_error *err) {
+  const double *t = r->ts.col[r->ic_t];
+  size_t n = r->ts.n, m = r->m;
+  double from = r->from, h = r->h;
+  r->y = malloc(m * sizeof *r->y);
+  r->th = malloc(m * sizeof *r->th);
+  if (!r->y || !r->th) GD_FAIL(err, GD_ENOMEM, "analyze: out of memory for %zu samples", m);
+  int rc;
+  if ((rc = resample(t, r->ts.col[r->ic_obs], n, from, h, m, r->y, err)) != GD_OK) return rc;
+  if ((rc = resample(t, r->ts.col[r->ic_th], n, from, h, m, r->th, err)) != GD_OK) return rc;
+  double *th = r->th;
+  double w10 = 2.0 * M_PI * r->c.drive.initial_speed_hz;
   for (size_t k = 0; k < m; k++) th[k] += w10 * (from + (double)k * h);
-  int z1 = c.gear1.teeth;
+  int z1 = r->c.gear1.teeth;
   double mean_speed = (th[m - 1] - th[0]) / ((double)(m - 1) * h);
   out->mesh_frequency = z1 * mean_speed / (2.0 * M_PI);
+  return GD_OK;
+}
 
+/* the spectrum and the order spectrum of the observable, their peaks labelled */
+static int spectra(analyze_run *r, gd_analysis *out, gd_error *err) {
+  int z1 = r->c.gear1.teeth;
   /* spectrum with labels (0.3 bin: well above the interpolation bias of isolated lines) */
-  if ((rc = gd_spectrum_compute(y, m, h, &sp, err)) != GD_OK) goto done;
-  out->resolution_hz = sp.df;
-  out->n_peaks = gd_spectrum_peaks(&sp, 1e-3, out->peaks, GD_ANALYSIS_MAX_PEAKS);
+  int rc = gd_spectrum_compute(r->y, r->m, r->h, &r->sp, err);
+  if (rc != GD_OK) return rc;
+  out->resolution_hz = r->sp.df;
+  out->n_peaks = gd_spectrum_peaks(&r->sp, 1e-3, out->peaks, GD_ANALYSIS_MAX_PEAKS);
   gd_spectrum_label(out->peaks, out->n_peaks, out->mesh_frequency, out->drive_frequency,
-                    0.3 * sp.df);
-  gd_spectrum_lines(&sp, &out->spectral_lines, &out->broadband_floor);
+                    0.3 * r->sp.df);
+  gd_spectrum_lines(&r->sp, &out->spectral_lines, &out->broadband_floor);
 
   /* order spectrum in the gear-1 angle (needs a forward-turning gear and one revolution) */
   gd_error oe = gdi_error_child(err); /* its failure is the warning below */
-  int orc = gd_order_spectrum(th, y, m, 0, &so, &oe);
+  int orc = gd_order_spectrum(r->th, r->y, r->m, 0, &r->so, &oe);
   if (orc == GD_OK) {
-    out->order_resolution = so.df;
-    out->n_order_peaks = gd_spectrum_peaks(&so, 1e-3, out->order_peaks, GD_ANALYSIS_MAX_PEAKS);
-    gd_order_label(out->order_peaks, out->n_order_peaks, z1, 0.3 * so.df);
+    out->order_resolution = r->so.df;
+    out->n_order_peaks = gd_spectrum_peaks(&r->so, 1e-3, out->order_peaks, GD_ANALYSIS_MAX_PEAKS);
+    gd_order_label(out->order_peaks, out->n_order_peaks, z1, 0.3 * r->so.df);
   } else {
     gdi_warn(err, "analyze: no order spectrum (gear 1 turns less than one revolution in the "
                   "window, or not monotonically)");
   }
+  return GD_OK;
+}
 
-  /* impact regimes per drive period */
-  double mesh_cycles = z1 * (th[m - 1] - th[0]) / (2.0 * M_PI);
-  rc = gd_impacts_compute(t, ts.col[ic_p], n, 0.5 * c.pair.backlash, from, period, mesh_cycles,
-                          &out->impacts, err);
-  if (rc != GD_OK) goto done;
+/* impact regimes per drive period */
+static int impacts(const analyze_run *r, gd_analysis *out, gd_error *err) {
+  const double *th = r->th;
+  size_t m = r->m;
+  double mesh_cycles = r->c.gear1.teeth * (th[m - 1] - th[0]) / (2.0 * M_PI);
+  return gd_impacts_compute(r->ts.col[r->ic_t], r->ts.col[r->ic_p], r->ts.n,
+                            0.5 * r->c.pair.backlash, r->from, r->period, mesh_cycles,
+                            &out->impacts, err);
+}
 
-  /* Poincare samples of the observable in the window */
-  double *pobs = ps.col[ic_obs], *pt = ps.col[ic_t];
+/* Poincare samples of the observable in the window; the observable's range over it */
+static void poincare_window(analyze_run *r, gd_analysis *out) {
+  const double *pt = r->ps.col[r->ic_t];
   size_t p0 = 0;
-  while (p0 < ps.n && pt[p0] < from - 1e-9 * period) p0++;
-  size_t np = ps.n - p0;
-  out->poincare_samples = np;
+  while (p0 < r->ps.n && pt[p0] < r->from - 1e-9 * r->period) p0++;
+  r->p0 = p0;
+  r->np = r->ps.n - p0;
+  out->poincare_samples = r->np;
   double lo = GD_INF, hi = -GD_INF;
-  for (size_t k = 0; k < m; k++) {
-    lo = fmin(lo, y[k]);
-    hi = fmax(hi, y[k]);
+  for (size_t k = 0; k < r->m; k++) {
+    lo = fmin(lo, r->y[k]);
+    hi = fmax(hi, r->y[k]);
   }
+  r->lo = lo;
+  r->hi = hi;
+}
 
-  /* largest Lyapunov exponent from a re-run of the case */
-  if (o.lyapunov) {
-    gd_error e2 = gdi_error_child(err);
-    int lrc = gd_lyapunov_gear_running(&c, 0, o.lyapunov_max_s, &out->lyapunov_running,
-                                       &out->lyapunov, &e2);
-    out->lyapunov_done = lrc == GD_OK;
-    if (lrc != GD_OK) gdi_warn(err, "analyze: no Lyapunov exponent: %s", e2.msg);
-  }
+/* largest Lyapunov exponent from a re-run of the case; its failure is a warning */
+static void lyapunov(const analyze_run *r, gd_analysis *out, gd_error *err) {
+  gd_error e2 = gdi_error_child(err);
+  int lrc = gd_lyapunov_gear_running(&r->c, 0, r->o.lyapunov_max_s, &out->lyapunov_running,
+                                     &out->lyapunov, &e2);
+  out->lyapunov_done = lrc == GD_OK;
+  if (lrc != GD_OK) gdi_warn(err, "analyze: no Lyapunov exponent: %s", e2.msg);
+}
 
-  /* periodicity, 0-1 test and the regime: the rule the sweeps use too (regime.c), the
-     motion's size being the observable's peak-to-peak over the window */
+/* periodicity, 0-1 test and the regime: the rule the sweeps use too (regime.c), the
+   motion's size being the observable's peak-to-peak over the window */
+static void regime(const analyze_run *r, gd_analysis *out, gd_error *err) {
   gd_regime reg;
-  gd_regime_classify(pobs + p0, np, hi - lo, c.analysis.seed,
+  gd_regime_classify(r->ps.col[r->ic_obs] + r->p0, r->np, r->hi - r->lo, r->c.analysis.seed,
                      out->lyapunov_done ? out->lyapunov.largest : (double)GD_NAN,
                      out->lyapunov_done ? out->lyapunov.uncertainty : (double)GD_NAN, &reg, err);
   snprintf(out->regime, sizeof out->regime, "%s", reg.regime);
@@ -273,31 +318,46 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   out->period_max = reg.period_max;
   out->period_residual = reg.period_residual;
   out->zero_one = reg.zero_one;
+}
 
-  /* analysis.json, atomically */
-  if (o.write_json) {
-    char path[GD_PATH_MAX + 32];
-    if ((rc = gdi_path_join(path, sizeof path, outdir, "analysis.json", err)) != GD_OK) goto done;
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&buf, &len);
-    if (!mem) {
-      rc = gdi_fail(err, GD_ENOMEM, "analyze: out of memory for the JSON text");
-      goto done;
-    }
-    rc = gd_analysis_write_json(out, mem, err);
-    fclose(mem);
-    if (rc == GD_OK) rc = gdi_fs_write_atomic(path, buf, len, err);
-    free(buf);
-  }
+/* OUTDIR/analysis.json, atomically */
+static int write_analysis_json(const char *outdir, const gd_analysis *out, gd_error *err) {
+  char path[GD_PATH_MAX + 32];
+  int rc = gdi_path_join(path, sizeof path, outdir, "analysis.json", err);
+  if (rc != GD_OK) return rc;
+  char *buf = NULL;
+  size_t len = 0;
+  FILE *mem = open_memstream(&buf, &len);
+  if (!mem) GD_FAIL(err, GD_ENOMEM, "analyze: out of memory for the JSON text");
+  rc = gd_analysis_write_json(out, mem, err);
+  fclose(mem);
+  if (rc == GD_OK) rc = gdi_fs_write_atomic(path, buf, len, err);
+  free(buf);
+  return rc;
+}
 
-done:
-  gd_spectrum_free(&sp);
-  gd_spectrum_free(&so);
-  free(y);
-  free(th);
-  gd_series_free(&ts);
-  gd_series_free(&ps);
+/* the stages after the inputs are read, each on the results of those before */
+static int analyze_window(analyze_run *r, gd_analysis *out, gd_error *err) {
+  int rc;
+  if ((rc = steady_window(r, out, err)) != GD_OK) return rc;
+  if ((rc = resample_window(r, out, err)) != GD_OK) return rc;
+  if ((rc = spectra(r, out, err)) != GD_OK) return rc;
+  if ((rc = impacts(r, out, err)) != GD_OK) return rc;
+  poincare_window(r, out);
+  if (r->o.lyapunov) lyapunov(r, out, err);
+  regime(r, out, err);
+  if (r->o.write_json) return write_analysis_json(r->outdir, out, err);
+  return GD_OK;
+}
+
+int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out,
+               gd_error *err) {
+  if (!outdir || !out) GD_FAIL(err, GD_EINVAL, "analyze: no output directory or result");
+  analyze_run r = {.outdir = outdir};
+  int rc = analyze_setup(opts, &r, out, err);
+  if (rc == GD_OK) rc = load_outdir(&r, err);
+  if (rc == GD_OK) rc = analyze_window(&r, out, err);
+  analyze_run_free(&r);
   return rc;
 }
 
@@ -325,12 +385,8 @@ static cJSON *peaks_json(const gd_peak *pk, size_t n, const char *fkey) {
   return arr;
 }
 
-int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
-  if (!a || !out) GD_FAIL(err, GD_EINVAL, "analysis json: nothing to write");
-  cJSON *root = cJSON_CreateObject();
-  if (!root) GD_FAIL(err, GD_ENOMEM, "analysis json: out of memory");
-  cJSON_AddStringToObject(root, "regime", a->regime);
-
+/* the evidence the regime rests on */
+static void evidence_json(cJSON *root, const gd_analysis *a) {
   cJSON *ev = cJSON_AddObjectToObject(root, "evidence");
   cJSON_AddStringToObject(ev, "reason", a->reason);
   cJSON *per = cJSON_AddObjectToObject(ev, "periodicity");
@@ -346,38 +402,44 @@ int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
   add_num(ev, "lyapunov_uncertainty", a->lyapunov_done ? a->lyapunov.uncertainty : (double)GD_NAN);
   cJSON_AddNumberToObject(ev, "spectral_lines", (double)a->spectral_lines);
   add_num(ev, "broadband_floor", a->broadband_floor);
+}
 
-  if (a->lyapunov_done) {
-    cJSON *ly = cJSON_AddObjectToObject(root, "lyapunov");
-    add_num(ly, "largest", a->lyapunov.largest);
-    add_num(ly, "uncertainty", a->lyapunov.uncertainty);
-    add_num(ly, "block_stderr", a->lyapunov.block_stderr);
-    add_num(ly, "running_final", a->lyapunov.running_final);
-    add_num(ly, "running_spread", a->lyapunov.running_spread);
-    add_num(ly, "fit_offset", a->lyapunov.fit_offset);
-    add_num(ly, "fit_from_s", a->lyapunov.fit_from);
-    add_num(ly, "window_s", a->lyapunov.window);
-    add_num(ly, "interval_s", a->lyapunov.interval);
-    cJSON_AddNumberToObject(ly, "intervals", (double)a->lyapunov.intervals);
-    cJSON_AddBoolToObject(ly, "open_loop_load", 1);
-    cJSON_AddStringToObject(ly, "metric",
-                            "mass-weighted (q, v), rigid rotation projected out");
-    /* the running estimate (decimated), for the convergence figure of geardyn report */
-    const gd_lyap_running *lr = &a->lyapunov_running;
-    if (lr->n > 0) {
-      cJSON *run = cJSON_AddObjectToObject(ly, "running");
-      cJSON *ts = cJSON_AddArrayToObject(run, "t_s");
-      cJSON *es = cJSON_AddArrayToObject(run, "estimate");
-      for (size_t k = 0; k < lr->n && ts && es; k++) {
-        cJSON_AddItemToArray(ts, cJSON_CreateNumber(lr->t[k]));
-        cJSON_AddItemToArray(es, isfinite(lr->estimate[k]) ? cJSON_CreateNumber(lr->estimate[k])
-                                                            : cJSON_CreateNull());
-      }
-    }
-  } else {
+/* the Lyapunov exponent and its running estimate; null when there is none */
+static void lyapunov_json(cJSON *root, const gd_analysis *a) {
+  if (!a->lyapunov_done) {
     cJSON_AddNullToObject(root, "lyapunov");
+    return;
   }
+  cJSON *ly = cJSON_AddObjectToObject(root, "lyapunov");
+  add_num(ly, "largest", a->lyapunov.largest);
+  add_num(ly, "uncertainty", a->lyapunov.uncertainty);
+  add_num(ly, "block_stderr", a->lyapunov.block_stderr);
+  add_num(ly, "running_final", a->lyapunov.running_final);
+  add_num(ly, "running_spread", a->lyapunov.running_spread);
+  add_num(ly, "fit_offset", a->lyapunov.fit_offset);
+  add_num(ly, "fit_from_s", a->lyapunov.fit_from);
+  add_num(ly, "window_s", a->lyapunov.window);
+  add_num(ly, "interval_s", a->lyapunov.interval);
+  cJSON_AddNumberToObject(ly, "intervals", (double)a->lyapunov.intervals);
+  cJSON_AddBoolToObject(ly, "open_loop_load", 1);
+  cJSON_AddStringToObject(ly, "metric",
+                          "mass-weighted (q, v), rigid rotation projected out");
+  /* the running estimate (decimated), for the convergence figure of geardyn report */
+  const gd_lyap_running *lr = &a->lyapunov_running;
+  if (lr->n > 0) {
+    cJSON *run = cJSON_AddObjectToObject(ly, "running");
+    cJSON *ts = cJSON_AddArrayToObject(run, "t_s");
+    cJSON *es = cJSON_AddArrayToObject(run, "estimate");
+    for (size_t k = 0; k < lr->n && ts && es; k++) {
+      cJSON_AddItemToArray(ts, cJSON_CreateNumber(lr->t[k]));
+      cJSON_AddItemToArray(es, isfinite(lr->estimate[k]) ? cJSON_CreateNumber(lr->estimate[k])
+                                                          : cJSON_CreateNull());
+    }
+  }
+}
 
+/* the 0-1 test and the impact counts */
+static void zero_one_impacts_json(cJSON *root, const gd_analysis *a) {
   cJSON *zo = cJSON_AddObjectToObject(root, "zero_one_test");
   add_num(zo, "K", a->zero_one.K);
   add_num(zo, "K_q1", a->zero_one.K_q1);
@@ -395,7 +457,10 @@ int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
   add_num(im, "back_contact_fraction", a->impacts.back_contact_fraction);
   cJSON_AddNumberToObject(im, "separations", (double)a->impacts.separations);
   add_num(im, "separations_per_mesh_cycle", a->impacts.separations_per_mesh_cycle);
+}
 
+/* the spectrum and the order spectrum with their peaks */
+static void spectra_json(cJSON *root, const gd_analysis *a) {
   cJSON *sp = cJSON_AddObjectToObject(root, "spectrum");
   cJSON_AddStringToObject(sp, "observable", a->observable);
   add_num(sp, "window_s", a->window_to - a->window_from);
@@ -410,6 +475,17 @@ int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
   cJSON_AddStringToObject(os, "observable", a->observable);
   add_num(os, "resolution_orders", a->order_resolution);
   cJSON_AddItemToObject(os, "peaks", peaks_json(a->order_peaks, a->n_order_peaks, "order"));
+}
+
+int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
+  if (!a || !out) GD_FAIL(err, GD_EINVAL, "analysis json: nothing to write");
+  cJSON *root = cJSON_CreateObject();
+  if (!root) GD_FAIL(err, GD_ENOMEM, "analysis json: out of memory");
+  cJSON_AddStringToObject(root, "regime", a->regime);
+  evidence_json(root, a);
+  lyapunov_json(root, a);
+  zero_one_impacts_json(root, a);
+  spectra_json(root, a);
 
   char *text = cJSON_Print(root);
   cJSON_Delete(root);
