@@ -22,8 +22,7 @@ void gdi_forces_init(gd_sim *s, const gd_case *c, const gd_geometry *g,
   s->law.T_low = mat->load_torque0;
   s->law.T_high = (1.0 + c->load.torque_step_ratio) * s->law.T_low;
   /* rigid rolling: w2 = -w1 z1/z2, so that rb1 w1 + rb2 w2 = 0 (its part of p is never formed) */
-  s->w[0] = g->gear[0].initial_speed;
-  s->w[1] = -s->w[0] * (double)g->gear[0].teeth / (double)g->gear[1].teeth;
+  gdi_rigid_speeds(c, s->w);
   s->rb[0] = g->gear[0].base_radius;
   s->rb[1] = g->gear[1].base_radius;
   s->J[0] = mat->mass[GD_DOF_THX1];

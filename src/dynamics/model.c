@@ -118,6 +118,11 @@ static void warn_resolution(const gd_model *m, gd_error *err) {
                p[k].what, 1e3 * p[k].period, (int)STEPS_MIN);
 }
 
+void gdi_rigid_speeds(const gd_case *c, double w[2]) {
+  w[0] = 2 * M_PI * c->drive.initial_speed_hz;
+  w[1] = -w[0] * (double)c->gear1.teeth / (double)c->gear2.teeth;
+}
+
 gd_model *gd_model_create(const gd_case *c, gd_error *err) {
   if (!c) {
     gdi_fail(err, GD_EINVAL, "gd_model_create: case is NULL");

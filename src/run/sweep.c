@@ -80,27 +80,49 @@ static int carry(const gd_sweep_result *r, double *q, double *v) {
   return 1;
 }
 
-/* run one task: its rows in order, each from the previous row's final state in a chain; a
-   row already in the journal carries the chain on with its final state */
+/* the rates of a state carried from row `from` to row `to` of another rigid-rolling speed
+   (the swept key is drive.initial_speed_hz, or the teeth): the vibration about the rigid
+   rolling is kept and the rigid part becomes the new case's, v_thx += w_to - w_from (rows
+   of equal speeds keep their rates as they are) */
+static void respeed(const gd_sweep_def *d, size_t from, size_t to, double *v) {
+  gd_case cf, ct;
+  size_t nb = gd_sweep_branches(d);
+  if (gd_sweep_point_case(d, from / nb, &cf, NULL) || gd_sweep_point_case(d, to / nb, &ct, NULL))
+    return;
+  double wf[2], wt[2];
+  gdi_rigid_speeds(&cf, wf);
+  gdi_rigid_speeds(&ct, wt);
+  if (wf[0] == wt[0] && wf[1] == wt[1]) return;
+  v[GD_DOF_THX1] += wt[0] - wf[0];
+  v[GD_DOF_THX2] += wt[1] - wf[1];
+}
+
+/* run one task: its rows in order, each from the previous row's final state in a chain
+   (its rates moved to the row's own rigid rolling); a row already in the journal carries
+   the chain on with its final state */
 static void run_task(gdi_sweep_ctx *ctx, const task_list *t, size_t i) {
   const gd_sweep_def *d = &ctx->def;
   double q[GD_NDOF], v[GD_NDOF];
   int have = 0;
+  size_t prev = 0;
   for (size_t k = 0; k < t->chain_len; k++) {
     size_t row = task_row(d, t, i, k);
     if (ctx->done[row]) {
       have = carry(&ctx->res[row], q, v);
+      prev = row;
       continue;
     }
     if (gdi_sweep_stopped(ctx)) return;
     gd_sweep_result r;
     gd_error e = gdi_sweep_error(ctx);
     int use = t->chains && have;
+    if (use) respeed(d, prev, row, v);
     int rc = gdi_sweep_point_run(d, row, use ? q : NULL, use ? v : NULL, ctx->o.stop,
                                  &ctx->halt, &r, &e);
     if (rc == GD_EINTERRUPT) return;  /* dropped: recomputed on resume */
     if (rc != GD_OK) failed_row(d, row, rc, &r);  /* the chain restarts from the case */
     have = carry(&r, q, v);
+    prev = row;
     deliver(ctx, &r);
     gd_sweep_result_free(&r);
   }

@@ -171,6 +171,28 @@ check "[ $? -eq 2 ]" "resume of nothing: exit 2"
 "$BIN" sweep --set pair.backlash=2e-6 --set solver.duration=0.3 --param drive.mean_torque --values 40:60:4 --continuation up -o "$T/w1" --quiet 2>"$T/err"
 check "[ $? -eq 0 ]" "continued backlash sweep: exit 0"
 check "[ \$(grep -c '^geardyn: warning: lyapunov: ' '$T/err') -eq 1 ]" "a sweep point's Lyapunov warning on stderr, once"
+# a speed sweep with continuation: each row runs at its own speed. The carried state keeps
+# its vibration and takes the row's rigid rolling, so the driven speed of every row stays
+# within 2 % of its nominal 2 pi f z1/z2: the grid's rows are 20 % apart, and under a constant
+# load the mean torque surplus T_f accelerates the pair by about 0.3 % in 0.3 s
+# (T_f / (J1 + J2 (rb1/rb2)^2) = 1.4 rad/s^2 on 126-188 rad/s)
+"$BIN" sweep $S --set load.torque_step_ratio=0 --param drive.initial_speed_hz --values 20:30:3 \
+  --continuation both --no-lyapunov -o "$T/speed" >/dev/null 2>&1
+check "[ $? -eq 0 ]" "speed sweep with continuation: exit 0"
+check "python3 - '$T/speed/sweep.csv' <<'PY'
+import csv, math, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+key = [c for c in rows[0] if c.startswith('drive.initial_speed_hz')][0]
+bad = []
+for r in rows:
+    w2 = 2 * math.pi * float(r[key]) * 54 / 21
+    for c in ('driven_speed_min[rad/s]', 'driven_speed_max[rad/s]'):
+        if abs(float(r[c]) / w2 - 1) > 0.02:
+            bad.append((r['branch'], r[key], c, r[c], w2))
+print(bad) if bad else None
+sys.exit(1 if bad or len(rows) != 6 or sum(r['continued'] == '1' for r in rows) != 4 else 0)
+PY" "speed sweep with continuation: each row at its own speed"
+
 # two MPI ranks give the same bytes as one thread
 if ldd "$BIN" 2>/dev/null | grep -q libmpi; then
   if command -v mpirun >/dev/null; then
