@@ -2,6 +2,7 @@
 /* common.c: what every subcommand shares: messages, argument parsing, case loading, exit statuses, stop signals */
 #define _POSIX_C_SOURCE 200809L
 
+#include <ctype.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdarg.h>
@@ -110,6 +111,11 @@ static const cli_opt *find_opt(const cli_opt *opts, const char *arg, const char 
   return NULL;
 }
 
+/* an argument that is an option, not a value: "-x", "--x", but not "-" or a negative number */
+static bool looks_like_option(const char *s) {
+  return s[0] == '-' && s[1] != '\0' && !isdigit((unsigned char)s[1]) && s[1] != '.';
+}
+
 int cli_parse_args(const char *command, int argc, char **argv, unsigned shared, int max_pos,
                    const char *pos_name, const cli_opt *opts, void *user, cli_args *a) {
   memset(a, 0, sizeof *a);
@@ -152,6 +158,12 @@ int cli_parse_args(const char *command, int argc, char **argv, unsigned shared, 
       const char *v = s[5] == '=' ? s + 6 : (i + 1 < argc ? argv[++i] : NULL);
       if (!v) return cli_usage_error(command, "option %s needs a value", s);
       if (!*v) return cli_usage_error(command, "--set needs KEY=VALUE");
+      /* "--set KEY VALUE" would take VALUE for the CASE: refuse it here, in the words of
+         gd_case_set's refusal, with the assignment meant (without a next argument the
+         library's own check refuses it) */
+      if (!strchr(v, '=') && i + 1 < argc && !looks_like_option(argv[i + 1]))
+        return cli_usage_error(command, "--set: \"%s\": expected section.key=value, e.g. %s=%s",
+                               v, v, argv[i + 1]);
       a->sets[a->nsets++] = (char *)v;
       continue;
     }

@@ -90,5 +90,12 @@ grep -qE '^  transverse_contact_ratio +1\.5904' "$TMP/out" && ok || bad "table l
 "$G" geometry "$SRC/examples/cobem2023.yaml" --json | grep -v '"case"' >"$TMP/b"
 cmp -s "$TMP/a" "$TMP/b" && ok || bad "examples/cobem2023.yaml differs from the built-in default"
 
+# "--set KEY VALUE" (no '='): refused with the form meant, before VALUE is taken for a CASE
+check_rc "--set without =" 2 simulate --set drive.floating_torque 0 -o "$TMP/noeq"
+grep -q '^geardyn: simulate: --set: "drive.floating_torque": expected section.key=value, e.g. drive.floating_torque=0$' "$TMP/err" && ok || bad "--set without =: message: $(cat "$TMP/err")"
+[ ! -e "$TMP/noeq" ] && ok || bad "--set without =: OUTDIR created"
+check_rc "--set without =, negative value" 2 simulate --set load.hysteresis_ratio -0.01 -o "$TMP/noeq"
+grep -q 'expected section.key=value, e.g. load.hysteresis_ratio=-0.01$' "$TMP/err" && ok || bad "--set without =, negative: message: $(cat "$TMP/err")"
+
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
