@@ -103,6 +103,15 @@ int cmd_simulate(int argc, char **argv) {
   bool outputs = code == GD_OK || code == GD_EINTERRUPT || code == GD_EDIVERGE ||
                  code == GD_ENOCONV || code == GD_ECALLBACK;
   if (code != GD_OK) cli_error("%s", err.msg[0] ? err.msg : gd_strerror(code));
+  if (code == GD_EINTERRUPT || code == GD_ECALLBACK) {
+    /* what the user can do next: resume from the checkpoint, or know there is none */
+    if (opts.resume || opts.checkpoint_every > 0)
+      cli_error("%s: resume it with 'geardyn simulate --resume %s'", opts.outdir, opts.outdir);
+    else
+      cli_error("%s: outputs valid up to t = %.6g s; it cannot be resumed, as it wrote no "
+                "checkpoint (run with --checkpoint-every S to make a run resumable)",
+                opts.outdir, res.t_end);
+  }
   if (!outputs) goto out;
 
   /* report: the summary itself with --json, a few lines otherwise */

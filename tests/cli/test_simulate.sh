@@ -148,12 +148,13 @@ long=(--set solver.duration=1.2 --set solver.dt=2.5e-6 --set output.every=200 --
 "$bin" simulate "${long[@]}" -o "$work/ref" --quiet
 check "reference run exits 0" test $? -eq 0
 # SIGINT once the first checkpoint exists, i.e. surely mid-run
-"$bin" simulate "${long[@]}" -o "$work/int" --checkpoint-every 0.1 --quiet &
+"$bin" simulate "${long[@]}" -o "$work/int" --checkpoint-every 0.1 --quiet 2> "$work/err" &
 pid=$!
 for _ in $(seq 1 2000); do test -e "$work/int/checkpoint.bin" && break; sleep 0.01; done
 kill -INT $pid
 wait $pid
 check "SIGINT exits 130" test $? -eq 130
+check "SIGINT says how to resume" grep -q "resume it with 'geardyn simulate --resume $work/int'" "$work/err"
 check "SIGINT stopped the run early" test -s "$work/int/checkpoint.bin"
 check "interrupted status" test "$(status_of "$work/int/summary.json")" = interrupted
 check "interrupted outputs readable" test -s "$work/int/timeseries.csv"
@@ -167,6 +168,16 @@ a, b = (json.load(open(p)) for p in sys.argv[1:3])
 for d in (a, b): del d["run"]["wall_s"]
 assert a == b, "summaries differ"' "$work/ref/summary.json" "$work/int/summary.json"
 check "resume removed the checkpoint" test ! -e "$work/int/checkpoint.bin"
+
+# without --checkpoint-every the message says that the run cannot be resumed
+"$bin" simulate "${long[@]}" --set solver.duration=30 -o "$work/nock" --quiet 2> "$work/err" &
+pid=$!
+for _ in $(seq 1 2000); do test -e "$work/nock/case.yaml" && break; sleep 0.01; done
+sleep 0.05
+kill -INT $pid
+wait $pid
+check "SIGINT without checkpoints exits 130" test $? -eq 130
+check "SIGINT without checkpoints: not resumable, said" grep -q 'it cannot be resumed, as it wrote no checkpoint (run with --checkpoint-every S' "$work/err"
 
 # SIGTERM works the same way
 "$bin" simulate "${long[@]}" -o "$work/term" --checkpoint-every 0.1 --quiet &
