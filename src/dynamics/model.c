@@ -110,9 +110,12 @@ static void warn_resolution(const gd_model *m, gd_error *err) {
       {c->drive.floating_torque != 0.0 && c->drive.frequency > 0.0,
        2.0 * M_PI / c->drive.frequency, "drive-torque period"},
   };
+  /* a step of exactly 1/20 of a period in decimals gives 20 to within the rounding of the
+     period's few operations (a few ulp): it is not "fewer than 20" */
+  const double below = (double)STEPS_MIN * (1.0 - 1e-12);
   char where[GD_PATH_MAX + 64];
   for (int k = 0; k < 3; k++)
-    if (p[k].on && p[k].period / dt < STEPS_MIN)
+    if (p[k].on && p[k].period / dt < below)
       gdi_warn(err, "%s: %g s gives %.3g steps per %s (%.4g ms); fewer than %d resolve it poorly",
                gd_case_where(c, "solver.dt", where, sizeof where), dt, p[k].period / dt,
                p[k].what, 1e3 * p[k].period, (int)STEPS_MIN);

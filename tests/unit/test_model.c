@@ -409,6 +409,34 @@ static void test_solver_options_apart(void) {
   gd_model_free(mf);
 }
 
+static void count_warning(void *ctx, const char *msg) {
+  if (strstr(msg, "steps per mesh period")) ++*(int *)ctx;
+}
+
+/* the step-size warning: a step of 1/20 of the mesh period, one ulp either way, is 20 steps
+   (no warning); 19.9 steps warns */
+static void test_resolution_warning(void) {
+  gd_case c;
+  gd_case_default(&c);
+  c.drive.floating_torque = 0.0; /* the drive period is not the one tested */
+  double w1 = 2 * M_PI * c.drive.initial_speed_hz;
+  double period = 2.0 * M_PI / (w1 * (double)c.gear1.teeth);
+  const double dts[] = {nextafter(period / 20.0, 1.0), nextafter(period / 20.0, 0.0),
+                        period / 20.0, period / 19.9};
+  const int want[] = {0, 0, 0, 1};
+  for (int i = 0; i < 4; i++) {
+    int n = 0;
+    gd_error err = {0};
+    err.warn = count_warning;
+    err.warn_ctx = &n;
+    c.solver.dt = dts[i];
+    gd_model *m = gd_model_create(&c, &err);
+    GD_CHECK(m != NULL);
+    GD_CHECK_EQ_INT(n, want[i]);
+    gd_model_free(m);
+  }
+}
+
 int main(void) {
   test_matrices();
   test_static_and_rigid_rolling();
@@ -417,5 +445,6 @@ int main(void) {
   test_divergence();
   test_mesh_table_inline();
   test_solver_options_apart();
+  test_resolution_warning();
   return gd_test_summary();
 }
