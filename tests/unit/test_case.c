@@ -9,6 +9,7 @@
 
 #include "gd_internal.h"
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 
 static char tmpdir[64];
 
@@ -425,8 +426,7 @@ static void test_table_path(void) {
 }
 
 int main(void) {
-  snprintf(tmpdir, sizeof tmpdir, "/tmp/gd_test_case_XXXXXX");
-  if (!mkdtemp(tmpdir)) {
+  if (!gd_test_make_tmpdir(tmpdir, sizeof tmpdir, "case")) {
     perror("mkdtemp");
     return 1;
   }

@@ -9,12 +9,12 @@
 #include <unistd.h>
 
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 #include <geardyn/geardyn.h>
 
 int main(void) {
   char root[256], deep[400], file[420], link[420];
-  snprintf(root, sizeof root, "/tmp/gd_test_fs_api_XXXXXX");
-  if (!mkdtemp(root)) return 1;
+  if (!gd_test_make_tmpdir(root, sizeof root, "fs_api")) return 1;
   gd_error e = {0};
   /* mkdir -p: the parents too; an existing directory is fine */
   snprintf(deep, sizeof deep, "%s/a/b/c", root);

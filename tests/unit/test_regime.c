@@ -9,6 +9,7 @@
 
 #include "gd_internal.h"
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 
 /* a mesh cycle of 1/fm with 8 of them per drive period; p = mean + amp sin(2 pi fm t + phase),
    sampled 400 times per mesh cycle. With p linear between samples the crossing times are off
@@ -151,8 +152,8 @@ static void check_periodicity(void) {
    period is "none"; the mesh line is z1 times the gear-1 speed (25 Hz at the start, within a
    few % after 0.2 s of speed-up); the JSON file holds what the struct holds */
 static void check_end_to_end(void) {
-  char dir[] = "/tmp/gd_test_regime_XXXXXX";
-  if (!mkdtemp(dir)) {
+  char dir[64];
+  if (!gd_test_make_tmpdir(dir, sizeof dir, "regime")) {
     GD_CHECK(!"mkdtemp failed");
     return;
   }

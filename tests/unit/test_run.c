@@ -14,6 +14,7 @@
 
 #include "fsutil.h"
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 #include "run_stats.h"
 
 static char root[256];
@@ -759,8 +760,7 @@ static void progress_callback_status(void) {
 }
 
 int main(void) {
-  snprintf(root, sizeof root, "/tmp/gd_test_run_XXXXXX");
-  if (!mkdtemp(root)) return 1;
+  if (!gd_test_make_tmpdir(root, sizeof root, "run")) return 1;
   basic_run(GD_FORMAT_CSV);
   basic_run(GD_FORMAT_HDF5);
   poincare_checks();

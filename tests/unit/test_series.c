@@ -10,6 +10,7 @@
 
 #include "fsutil.h"
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 
 /* awkward but finite doubles: random bit patterns (all exponents, subnormals, -0) */
 static double value(size_t r, int c) {
@@ -41,8 +42,7 @@ static int matches(const gd_series *s, size_t n, size_t cut, int salt_after) {
 }
 
 static void make_dir(char *buf, size_t n) {
-  snprintf(buf, n, "/tmp/gd_test_series_XXXXXX");
-  if (!mkdtemp(buf)) buf[0] = '\0';
+  gd_test_make_tmpdir(buf, n, "series");
 }
 
 /* write n rows (syncing once in the middle), close, move into place, read back */

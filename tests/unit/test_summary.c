@@ -9,6 +9,7 @@
 
 #include "fsutil.h"
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 #include "summary.h"
 
 static char root[256];
@@ -237,8 +238,7 @@ static void missing_and_bad(void) {
 }
 
 int main(void) {
-  snprintf(root, sizeof root, "/tmp/gd_test_summary_XXXXXX");
-  if (!mkdtemp(root)) return 1;
+  if (!gd_test_make_tmpdir(root, sizeof root, "summary")) return 1;
   round_trip(false);
   round_trip(true);
   from_a_run();

@@ -10,6 +10,7 @@
 
 #include "fsutil.h"
 #include "gd_test.h"
+#include "gd_test_tmpdir.h"
 
 static char root[256];
 
@@ -228,8 +229,7 @@ static void from_a_run(void) {
 }
 
 int main(void) {
-  snprintf(root, sizeof root, "/tmp/gd_test_sweep_table_XXXXXX");
-  if (!mkdtemp(root)) return 1;
+  if (!gd_test_make_tmpdir(root, sizeof root, "sweep_table")) return 1;
   round_trip();
   refusals();
   from_a_run();
