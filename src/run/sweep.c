@@ -60,14 +60,8 @@ static void deliver(gdi_sweep_ctx *ctx, gd_sweep_result *r) {
 
 /* the row of a point that could not be built: status rc, regime "failed" */
 static void failed_row(const gd_sweep_def *d, size_t row, int rc, gd_sweep_result *r) {
-  memset(r, 0, sizeof *r);
-  size_t nb = gd_sweep_branches(d);
-  r->row = row;
-  r->point = row / nb;
-  r->branch = (int)(row % nb);
-  for (size_t j = 0; j < d->nparams; j++) r->value[j] = gd_sweep_value(d, j, r->point);
+  gdi_sweep_row_init(d, row, r);
   r->status = rc;
-  r->lyapunov = r->lyapunov_err = GD_NAN;
   snprintf(r->regime, sizeof r->regime, "failed");
 }
 

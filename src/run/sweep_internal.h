@@ -83,6 +83,10 @@ bool gdi_sweep_stopped(const gdi_sweep_ctx *ctx);
 
 /* ---- one point (sweep_point.c) ---- */
 
+/* row `row` of d before it is run: its identity (row, grid point, branch, parameter values),
+   every result zero, the exponent NaN (sweep_point.c) */
+void gdi_sweep_row_init(const gd_sweep_def *d, size_t row, gd_sweep_result *out);
+
 /* gd_sweep_point with a second stop flag (nullable): the sweep's halt */
 int gdi_sweep_point_run(const gd_sweep_def *d, size_t row, const double *start_q,
                         const double *start_v, const volatile sig_atomic_t *stop,

@@ -67,7 +67,7 @@ static void classify(gd_sweep_result *r, double scale, unsigned long seed, gd_er
 }
 
 /* the row's identity: row, point, branch, parameter values; no exponent yet */
-static void row_init(const gd_sweep_def *d, size_t row, gd_sweep_result *out) {
+void gdi_sweep_row_init(const gd_sweep_def *d, size_t row, gd_sweep_result *out) {
   memset(out, 0, sizeof *out);
   size_t nb = gd_sweep_branches(d);
   size_t g = row / nb;
@@ -191,7 +191,7 @@ static void point_lyapunov(const point_run *p, double from, const double *start_
 int gdi_sweep_point_run(const gd_sweep_def *d, size_t row, const double *start_q,
                         const double *start_v, const volatile sig_atomic_t *stop,
                         const volatile sig_atomic_t *halt, gd_sweep_result *out, gd_error *err) {
-  row_init(d, row, out);
+  gdi_sweep_row_init(d, row, out);
   point_run p;
   memset(&p, 0, sizeof p);
   int rc = point_build(d, out->point, start_q, start_v, &p, err);
