@@ -285,7 +285,6 @@ static void draw_mesh(void *ctx) {
                                                       PLOT_PURPLE, PLOT_RED, PLOT_GREY,
                                                       PLOT_LIGHTBLUE, PLOT_ORANGE};
   double th[2], kk[2];
-  plot_unit one = {1.0, ""};
   for (int j = -1; j < npairs; j++) {
     for (size_t i = 0; i < np; i++) {
       gd_mesh_sample a, b;
@@ -304,7 +303,6 @@ static void draw_mesh(void *ctx) {
   pllsty(2);
   plot_line(2, mx, ux, 0.0, my, uk, 0.0, PLOT_GREY, 1.0);
   pllsty(1);
-  (void)one;
   char mean_label[96], shade_label[96];
   snprintf(mean_label, sizeof mean_label, "mean %.4g %s (dashed)", kmean * uk.factor, uk.label);
   snprintf(shade_label, sizeof shade_label, "%d pairs in contact (else %d)", cmin + 1, cmin);
