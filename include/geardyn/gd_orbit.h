@@ -37,6 +37,11 @@ typedef struct gd_periodic_ops {
   /// gd_status (GD_ENOCONV, GD_EDIVERGE end a Newton step; the caller shortens its step).
   int (*flow)(void *ctx, double lambda, const double *xe, double t0, double t1,
               const double *x0, double *x1, double *J, gd_error *err);
+  /// nullable: for a system discretised on a grid that depends on lambda (a whole number of
+  /// steps per period), on = 1 keeps the grid it has at lambda for every flow until the call
+  /// with on = 0, so that the flow is smooth in lambda over the solver's difference quotients
+  /// and corrector iterations (doc/theory.md §10.4); 0 or a gd_status.
+  int (*hold_grid)(void *ctx, int on, double lambda, gd_error *err);
 } gd_periodic_ops;
 
 /// Options of the shooting solver (zero-initialised fields take the defaults in brackets).

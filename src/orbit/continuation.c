@@ -21,8 +21,11 @@ const char *gd_branch_label_name(int label) {
   }
 }
 
-/* the corrector's nominal iterations: fewer grow the step, more shrink it */
-#define NOMINAL_ITER 4.0
+/* the corrector's nominal iterations (chord iterations, gdi_orbit_chord): fewer grow the
+   step, more shrink it */
+#define NOMINAL_ITER 8.0
+/* chord iterations before the corrector turns to Newton */
+#define MAX_CHORD 12
 /* a step whose tangent turns by more than acos(0.8) (37 degrees) is retried shorter */
 #define MIN_TANGENT_COS 0.8
 /* a labelled point is located to this fraction of its interval's arclength */
@@ -91,14 +94,23 @@ static int tests_at(cont *c, bpoint *p, gd_error *err) {
   return GD_OK;
 }
 
-/* a point from the corrector: Newton from y with the bordering row cr . y = cval (cr NULL:
-   lambda = cval), then tangent (bordered by tprev), orbit and tests. GD_ENOCONV: no point */
+/* a point from the corrector: the chord corrector (chord) or Newton from y with the bordering
+   row cr . y = cval (cr NULL: lambda = cval), then tangent (bordered by tprev), orbit and
+   tests. GD_ENOCONV: no point. The located points take Newton: near a fold the hyperplane
+   may cut the branch twice, and Newton's fresh Jacobian keeps to the intersection nearest
+   the trial where a chord's older one may land on the other */
 static int solve_point(cont *c, bpoint *p, const double *cr, double cval, const double *tprev,
-                       gd_error *err) {
+                       int chord, gd_error *err) {
   int it = 0;
-  int rc = gdi_orbit_newton(&c->s, p->y, cr, cval, 0, &it, err);
+  /* the corrector on the grid of the predicted point, the tangent and multipliers on the
+     solution's (gdi_orbit_chord, doc/theory.md §10.4) */
+  int rc = gdi_orbit_hold(&c->s, 1, cr ? p->y[c->s.dim] : cval, err);
+  if (!rc && chord) rc = gdi_orbit_chord(&c->s, p->y, cr, cval, MAX_CHORD, &it, err);
+  if (!rc && !chord) rc = gdi_orbit_newton(&c->s, p->y, cr, cval, 0, &it, err);
   if (!rc) rc = gdi_orbit_tangent(&c->s, p->y, tprev, p->t, err);
   if (!rc) rc = gdi_orbit_fill(&c->s, p->y, it, &p->o, err);
+  int rc2 = gdi_orbit_hold(&c->s, 0, 0.0, err);
+  if (!rc) rc = rc2;
   if (!rc) rc = tests_at(c, p, err);
   return rc;
 }
@@ -182,7 +194,7 @@ static int locate(cont *c, const bpoint *a, const bpoint *b, int k, bpoint *tria
     if (!(s > fmin(slo, shi) && s < fmax(slo, shi))) s = 0.5 * (slo + shi);
     double th = s / S;
     for (int i = 0; i < d1; i++) trial->y[i] = a->y[i] + th * (b->y[i] - a->y[i]);
-    int rc = solve_point(c, trial, row_of(c, a->t), ca + s, a->t, err);
+    int rc = solve_point(c, trial, row_of(c, a->t), ca + s, a->t, 1, err);
     if (rc == GD_ENOCONV) break;
     if (rc) return rc;
     double f = trial->test[k];
@@ -325,7 +337,7 @@ static int run(cont *c, const gd_orbit *start, bpoint *P, gd_error *err) {
   while (res->points < o->max_points) {
     /* predictor along the tangent, corrector on the hyperplane orthogonal to it (Keller) */
     for (int i = 0; i < d1; i++) b->y[i] = a->y[i] + h * a->t[i];
-    rc = solve_point(c, b, row_of(c, a->t), dot(c, a->t, b->y), a->t, err);
+    rc = solve_point(c, b, row_of(c, a->t), dot(c, a->t, b->y), a->t, 1, err);
     if (!rc && h > o->step_min && dot(c, a->t, b->t) < MIN_TANGENT_COS) {
       rc = GD_ENOCONV;
       snprintf(s->flow_err.msg, sizeof s->flow_err.msg,
@@ -352,7 +364,7 @@ static int run(cont *c, const gd_orbit *start, bpoint *P, gd_error *err) {
       double bound = lb > hi ? hi : lo;
       double th = (bound - a->o.lambda) / (lb - a->o.lambda);
       for (int i = 0; i < d1; i++) b->y[i] = a->y[i] + th * (b->y[i] - a->y[i]);
-      rc = solve_point(c, b, NULL, bound, a->t, err);
+      rc = solve_point(c, b, NULL, bound, a->t, 1, err);
       if (!rc) rc = emit_interval(c, a, b, work, lab, err);
       if (rc && rc != GD_ENOCONV) return rc;
       res->status = GD_OK;

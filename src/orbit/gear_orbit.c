@@ -29,6 +29,7 @@ struct gd_gear_orbit {
   gd_sim *s;        /* the sim on the grid s_dt at the speed s_hz */
   double s_dt, s_hz;
   double T2_0;      /* N m, the model's constant load torque */
+  double T_hold;    /* s, the period whose grid the flows keep (hold_grid), 0: none */
 };
 
 static int gcd_int(int a, int b) {
@@ -104,13 +105,17 @@ static int ensure_sim(gd_gear_orbit *g, double lambda, double dt, const double *
    the case's (of the model at the parameter), and t0 as a grid index (t0 must be a whole
    number of spans). M segments of a period share the period's grid when M divides its
    steps */
-static int orbit_grid(const gd_gear_orbit *g, double t0, double t1, double *dt, long long *n0,
-                      long long *n, gd_error *err) {
+static int orbit_grid(const gd_gear_orbit *g, double lambda, double t0, double t1, double *dt,
+                      long long *n0, long long *n, gd_error *err) {
   const double span = t1 - t0;
   if (!(span > 0.0) || !(t0 >= 0.0))
     GD_FAIL(err, GD_EINVAL, "gear orbit flow: needs 0 <= t0 < t1, got %g, %g", t0, t1);
   const double dt_case = gd_model_case(g->m)->solver.dt; /* the key may be solver.dt */
-  *n = (long long)ceil(span / dt_case * (1.0 - 1e-12));
+  /* a held grid: the steps the same share of the held period has (hold_grid) */
+  double T = 0.0, held = span;
+  if (g->T_hold > 0.0 && orbit_period((void *)g, lambda, &T, err) == GD_OK)
+    held = span * (g->T_hold / T);
+  *n = (long long)ceil(held / dt_case * (1.0 - 1e-12));
   if (*n < 1) *n = 1;
   *dt = span / (double)*n;
   *n0 = llround(t0 / *dt);
@@ -145,7 +150,7 @@ static int orbit_flow(void *ctx, double lambda, const double *xe, double t0, dou
   double dt;
   long long n0, n;
   int rc = ensure_model(g, lambda, err);
-  if (rc == GD_OK) rc = orbit_grid(g, t0, t1, &dt, &n0, &n, err);
+  if (rc == GD_OK) rc = orbit_grid(g, lambda, t0, t1, &dt, &n0, &n, err);
   if (rc == GD_OK) rc = ensure_sim(g, lambda, dt, xe, err);
   if (rc != GD_OK) return rc;
   const double ta = (double)n0 * dt, tb = (double)(n0 + n) * dt;
@@ -167,6 +172,17 @@ static int orbit_flow(void *ctx, double lambda, const double *xe, double t0, dou
   }
   state_to_x(g->s, x1);
   return GD_OK;
+}
+
+/* hold_grid: the grid of the period at lambda kept until released */
+static int orbit_hold_grid(void *ctx, int on, double lambda, gd_error *err) {
+  gd_gear_orbit *g = ctx;
+  g->T_hold = 0.0;
+  if (!on) return GD_OK;
+  double T = 0.0;
+  int rc = orbit_period(g, lambda, &T, err);
+  if (rc == GD_OK) g->T_hold = T;
+  return rc;
 }
 
 gd_gear_orbit *gd_gear_orbit_create(const gd_case *c, const char *param_key, gd_error *err) {
@@ -226,6 +242,7 @@ gd_gear_orbit *gd_gear_orbit_create(const gd_case *c, const char *param_key, gd_
   g->ops.n_trivial = 2;
   g->ops.period = orbit_period;
   g->ops.flow = orbit_flow;
+  g->ops.hold_grid = orbit_hold_grid;
   g->m = gd_model_create(c, err);
   if (!g->m) {
     free(g);
@@ -254,7 +271,7 @@ static int period_grid(gd_gear_orbit *g, double lambda, double *T, double *dt, l
   int rc = orbit_period(g, lambda, T, err);
   long long n0;
   if (rc == GD_OK) rc = ensure_model(g, lambda, err);
-  if (rc == GD_OK) rc = orbit_grid(g, 0.0, *T, dt, &n0, n, err);
+  if (rc == GD_OK) rc = orbit_grid(g, lambda, 0.0, *T, dt, &n0, n, err);
   return rc;
 }
 

@@ -34,6 +34,9 @@ typedef struct gdi_orbit_sys {
   double dlam;   /* finite-difference step of d/dlambda (continuation only) */
   double T;      /* N T(lambda) at the last evaluation */
   double res;    /* relative residual at the last evaluation */
+  int have_jac;  /* Jseg holds the sensitivities of some evaluation, Gl its dG/dlambda */
+  int held;      /* the system's grid is held (ops->hold_grid) at hold_lambda */
+  double hold_lambda;
   /* work, sized by gdi_orbit_sys_init */
   double *Jseg;  /* M blocks of n x (n + ne), row-major: d(end of j) / d(start of j, xe) */
   double *xs;    /* M x n segment starts */
@@ -65,6 +68,22 @@ int gdi_orbit_eval(gdi_orbit_sys *s, const double *y, int jac, gd_error *err);
    s->flow_err); other statuses are the system's errors. */
 int gdi_orbit_newton(gdi_orbit_sys *s, double *y, const double *c, double cval, int damped,
                      int *iterations, gd_error *err);
+
+/* the system's grid held at lambda (on = 1) or released (ops->hold_grid; nothing for a
+   system without it) */
+int gdi_orbit_hold(gdi_orbit_sys *s, int on, double lambda, gd_error *err);
+
+/* the chord corrector: gdi_orbit_newton's equations solved with the bordered Jacobian
+   assembled from the sensitivities and dG/dlambda of an earlier evaluation (a nearby point
+   of the branch: s->have_jac), factored once, and flows without sensitivities; the
+   sensitivities are evaluated once more at the solution, on its own grid when the grid is
+   held (a step across a change of the system's grid ends on the grid of its end). A contraction slower than
+   GDI_CHORD_RATE per iteration, or max_chord iterations, hands the point over to
+   gdi_orbit_newton from where the chord left it. *iterations: the chord's iterations plus
+   twice Newton's (a Newton iteration costs several chord ones), which steers the step. */
+#define GDI_CHORD_RATE 0.5
+int gdi_orbit_chord(gdi_orbit_sys *s, double *y, const double *c, double cval, int max_chord,
+                    int *iterations, gd_error *err);
 
 /* the tangent t at the solution y (s evaluated there): the null vector of
    [dG/du dG/dlambda], from the system bordered by tprev, oriented along tprev, of unit

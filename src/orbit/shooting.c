@@ -218,7 +218,19 @@ static int residual(gdi_orbit_sys *s, const double *y, double lambda, double *G,
 }
 
 int gdi_orbit_eval(gdi_orbit_sys *s, const double *y, int jac, gd_error *err) {
-  return residual(s, y, y[s->dim], s->G, jac, err);
+  if (jac) s->have_jac = 0;
+  int rc = residual(s, y, y[s->dim], s->G, jac, err);
+  if (!rc && jac) s->have_jac = 1;
+  return rc;
+}
+
+int gdi_orbit_hold(gdi_orbit_sys *s, int on, double lambda, gd_error *err) {
+  if (!s->ops->hold_grid) return GD_OK;
+  s->held = on;
+  s->hold_lambda = lambda;
+  int rc = s->ops->hold_grid(s->ctx, on, lambda, &s->flow_err);
+  if (rc) return flow_fail(s, rc, "hold_grid", lambda, err);
+  return GD_OK;
 }
 
 /* d G / d lambda at y by central differences of the flow (the period's dependence
@@ -227,8 +239,15 @@ int gdi_orbit_eval(gdi_orbit_sys *s, const double *y, int jac, gd_error *err) {
 static int dlambda(gdi_orbit_sys *s, const double *y, gd_error *err) {
   double lam = y[s->dim], h = s->dlam;
   double T = s->T;
-  int rc = residual(s, y, lam + h, s->Gp, 0, err);
+  /* both quotients on the grid of lambda (a grid that changes between them is a jump of the
+     discretised flow, not its derivative), then the caller's hold again */
+  int held = s->held;
+  double held_lambda = s->hold_lambda;
+  int rc = gdi_orbit_hold(s, 1, lam, err);
+  if (!rc) rc = residual(s, y, lam + h, s->Gp, 0, err);
   if (!rc) rc = residual(s, y, lam - h, s->Gm, 0, err);
+  int rc2 = gdi_orbit_hold(s, held, held_lambda, err);
+  if (!rc) rc = rc2;
   s->T = T;
   if (rc) return rc;
   for (int i = 0; i < s->dim; i++) s->Gl[i] = (s->Gp[i] - s->Gm[i]) / (2.0 * h);
@@ -283,11 +302,27 @@ int gdi_orbit_newton(gdi_orbit_sys *s, double *y, const double *c, double cval, 
   if (!c) y[d] = cval;
   int rc = gdi_orbit_eval(s, y, 1, err);
   if (rc) return rc;
-  double res0 = s->res;
+  double res0 = s->res, best = s->res;
+  int stalled = 0;
   for (int it = 0;; it++) {
     if (s->res < s->tol) {
       *iterations = it;
       return GD_OK;
+    }
+    /* Newton converges quadratically near a regular solution: three iterations in a row that
+       fail to halve the least residual, once it is within 1e4 tolerances, mean a point it
+       cannot reach (a flow that is not smooth enough there), and the caller's shorter step
+       is the remedy */
+    if (it > 0) {
+      stalled = s->res > 0.5 * best && best < 1e4 * s->tol ? stalled + 1 : 0;
+      best = fmin(best, s->res);
+    }
+    if (stalled == 3) {
+      s->flow_err.code = GD_ENOCONV;
+      snprintf(s->flow_err.msg, sizeof s->flow_err.msg,
+               "gd_orbit: Newton stalls at lambda %.9g (residual %.3g after %d iterations, "
+               "tolerance %.3g)", y[d], s->res, it, s->tol);
+      return GD_ENOCONV;
     }
     if (it == s->max_iter) {
       s->flow_err.code = GD_ENOCONV;
@@ -327,6 +362,49 @@ int gdi_orbit_newton(gdi_orbit_sys *s, double *y, const double *c, double cval, 
       return GD_ENOCONV;
     }
   }
+}
+
+int gdi_orbit_chord(gdi_orbit_sys *s, double *y, const double *c, double cval, int max_chord,
+                    int *iterations, gd_error *err) {
+  int d = s->dim, d1 = d + 1;
+  *iterations = 0;
+  if (!c) y[d] = cval;
+  lapack_int info = 1;
+  if (s->have_jac) {
+    assemble(s, c, c != NULL);
+    info = LAPACKE_dgetrf(LAPACK_ROW_MAJOR, d1, d1, s->A, d1, s->ipiv);
+    if (info < 0) GD_FAIL(err, GD_EINVAL, "gd_orbit: LAPACKE_dgetrf argument %d", (int)-info);
+  }
+  int it = 0, rc = GD_OK;
+  if (info == 0) {
+    rc = gdi_orbit_eval(s, y, 0, err);
+    double prev = GD_INF;
+    while (!rc && s->res >= s->tol && it < max_chord && !(s->res > GDI_CHORD_RATE * prev)) {
+      prev = s->res;
+      double cy = 0.0;
+      if (c)
+        for (int i = 0; i < d1; i++) cy += c[i] * y[i];
+      for (int i = 0; i < d; i++) s->b[i] = -s->G[i];
+      s->b[d] = c ? cval - cy : 0.0;
+      info = LAPACKE_dgetrs(LAPACK_ROW_MAJOR, 'N', d1, 1, s->A, d1, s->ipiv, s->b, 1);
+      if (info < 0) GD_FAIL(err, GD_EINVAL, "gd_orbit: LAPACKE_dgetrs argument %d", (int)-info);
+      for (int i = 0; i < d1; i++) y[i] += s->b[i];
+      it++;
+      rc = gdi_orbit_eval(s, y, 0, err);
+    }
+    if (rc) return rc;
+    if (s->res < s->tol) {
+      /* the sensitivities at the solution, for its multipliers and tangent, on its grid */
+      *iterations = it;
+      if (s->held) rc = gdi_orbit_hold(s, 1, y[d], err);
+      if (!rc) rc = gdi_orbit_eval(s, y, 1, err);
+      if (rc || s->res < s->tol) return rc;
+    }
+  }
+  int nit = 0;
+  rc = gdi_orbit_newton(s, y, c, cval, 0, &nit, err);
+  *iterations = it + 2 * nit;
+  return rc;
 }
 
 int gdi_orbit_tangent(gdi_orbit_sys *s, const double *y, const double *tprev, double *t,

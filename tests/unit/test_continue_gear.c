@@ -86,10 +86,16 @@ static int run_branch(gd_gear_orbit *g, const gd_case *c, double from, double to
   return rc;
 }
 
+/* the unstable orbit's start offset in drift(), in its scales: above the orbits' Newton
+   residual (1e-10, which the corrector may beat by orders), so that its growth over the 50
+   periods is the multipliers' doing, not the residual's */
+#define DRIFT_DELTA 1e-9
+
 /* the case's own sim at the orbit's speed on the orbit's grid (the period's steps, the
    finest that does not exceed solver.dt), started at the orbit's x0 (rates relative to rigid
-   rolling): the largest scaled distance from x0 of its state at the ends of 50 periods */
-static double drift(const gd_case *c0, const pt *p, const double *w) {
+   rolling) moved by delta of every scale: the largest scaled distance from x0 of its state
+   at the ends of 50 periods */
+static double drift(const gd_case *c0, const pt *p, const double *w, double delta) {
   gd_case c = *c0;
   gd_error err = {0};
   char set[96];
@@ -110,6 +116,7 @@ static double drift(const gd_case *c0, const pt *p, const double *w) {
   double q[GD_NDOF], v[GD_NDOF];
   memcpy(q, p->x0, sizeof q);
   memcpy(v, p->x0 + GD_NDOF, sizeof v);
+  for (int i = 0; i < GD_NDOF; i++) q[i] += delta * w[i], v[i] += delta * w[GD_NDOF + i];
   v[GD_DOF_THX1] += w1;
   v[GD_DOF_THX2] += w2;
   GD_CHECK_STATUS(gd_sim_set_state(s, 0.0, q, v, &err), GD_OK);
@@ -174,16 +181,18 @@ static void test_resonance(void) {
   /* the last stable non-impacting point (before the grazing), and the first unstable one */
   static double wd[N + 2];
   GD_CHECK_STATUS(gd_gear_orbit_scale(&c, 1.0, wd, &err), GD_OK);
-  const double ds = drift(&c, &up.p[graze - 1], wd), du = drift(&c, &up.p[fold + 1], wd);
+  const double ds = drift(&c, &up.p[graze - 1], wd, 0.0),
+               du = drift(&c, &up.p[fold + 1], wd, DRIFT_DELTA);
   printf("  50 periods from the orbit: %.3e (stable at %.6f Hz), %.3e (unstable at %.6f Hz, "
          "max |mu| %.4f)\n", ds, up.p[graze - 1].lambda, du, up.p[fold + 1].lambda,
          up.p[fold + 1].max_mu);
-  /* the stable orbit: within 1e-7 of the scales (of the half backlash: 1e-13 m), the
-     Newton residual's share that the supports' multipliers (0.998) gather; the unstable one:
-     that start's error grows by its largest multiplier (1.3) each period, past 1e-6 of the
-     scales and a thousand times the stable one's */
+  /* the stable orbit, started on it: within 1e-7 of the scales (of the half backlash:
+     1e-13 m), the Newton residual's share that the supports' multipliers (0.998) gather; the
+     unstable one, started 1e-9 of its scales off: the offset grows by the largest multiplier
+     (1.27-1.29) each period, 1.6e5 over 50 of them, of which its share along the unstable
+     direction keeps more than a thousandfold (past 1e-6 of the scales) */
   GD_CHECK(ds < 1e-7);
-  GD_CHECK(du > 1e-6 && du > 1e3 * ds);
+  GD_CHECK(du > 1e3 * DRIFT_DELTA);
 
   if (run_branch(g, &c, 27.6, 23.0, &down, &res) != GD_OK) goto out;
   printf("down: %d points, %d folds, %d grazings: %s\n", res.points, res.folds, res.grazings,
@@ -213,7 +222,7 @@ static void test_resonance(void) {
   GD_CHECK(pi != NULL);
   if (!pi) goto out;
   /* a stable impacting orbit, coexisting with the non-impacting one of the branch above */
-  const double di = drift(&c, pi, wd);
+  const double di = drift(&c, pi, wd, 0.0);
   printf("  50 periods from the impacting orbit at %.6f Hz: %.3e\n", pi->lambda, di);
   GD_CHECK(di < 1e-7);
 out:
