@@ -817,6 +817,21 @@ int gdi_sim_set_speed(gd_sim *s, double speed_hz, gd_error *err) {
   return gd_sim_reset(s, err);
 }
 
+int gdi_sim_set_dt(gd_sim *s, double dt, gd_error *err) {
+  if (!s) GD_FAIL(err, GD_EINVAL, "gdi_sim_set_dt: sim is NULL");
+  if (!(dt > 0.0) || !isfinite(dt))
+    GD_FAIL(err, GD_ERANGE, "solver.dt: must be a finite step > 0 s, got %g", dt);
+  /* what gd_sim_create derives from the step */
+  s->dt = dt;
+  s->idt = 1.0 / s->dt;
+  s->minsub = 1e-9 * s->dt;
+  s->hmin = s->dt / (double)s->KU;
+  step_constants_init(s);
+  grid_trig_init(&s->drive, s->om, s->dt);
+  grid_trig_init(&s->ste, s->ord * s->w[0], s->dt);
+  return gd_sim_reset(s, err);
+}
+
 /* ---------------------------------------------------------------- queries and state */
 
 int gd_sim_interpolate(const gd_sim *s, double t, gd_state *out) {

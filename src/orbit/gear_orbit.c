@@ -85,14 +85,17 @@ static int ensure_sim(gd_gear_orbit *g, double lambda, double dt, const double *
   int rc = ensure_model(g, lambda, err);
   if (rc != GD_OK) return rc;
   const double f = speed_hz(g, lambda);
-  if (!g->s || g->s_dt != dt) {
-    gd_sim_free(g->s);
+  if (!g->s) {
     gd_solver_opts so = gd_model_case(g->m)->solver;
     so.dt = dt;
     g->s = gd_sim_create(g->m, &so, err);
     if (!g->s) return err && err->code ? err->code : GD_ENOMEM;
     g->s_dt = dt;
     g->s_hz = gd_case_speed_hz(gd_model_case(g->m));
+  }
+  if (g->s_dt != dt) {
+    if ((rc = gdi_sim_set_dt(g->s, dt, err)) != GD_OK) return rc;
+    g->s_dt = dt;
   }
   if (g->s_hz != f) {
     if ((rc = gdi_sim_set_speed(g->s, f, err)) != GD_OK) return rc;

@@ -218,6 +218,43 @@ int main(void) {
       gd_model_free(m);
     }
   }
+  {
+    /* gdi_sim_set_dt gives the sim that gd_sim_create gives at that step: the same bits over
+       a run with contact events (the paper-fit case, located, from rest) */
+    const char *sets[] = {"solver.transitions=locate", "load.law=constant"};
+    gd_model *m = model_of(GD_SOURCE_DIR "/examples/cobem2023-backlash-paperfit.yaml", sets, 2);
+    GD_CHECK(m != NULL);
+    if (m) {
+      gd_solver_opts so = gd_model_case(m)->solver;
+      const double dt = so.dt * 0.987654321;
+      gd_sim *a = gd_sim_create(m, &so, NULL);
+      so.dt = dt;
+      gd_sim *b = gd_sim_create(m, &so, NULL);
+      GD_CHECK(a && b);
+      if (a && b) {
+        GD_CHECK_STATUS(gdi_sim_set_dt(a, dt, NULL), GD_OK);
+        GD_CHECK_STATUS(gdi_sim_set_dt(a, 0.0, NULL), GD_ERANGE);
+        int same = 1, rc = GD_OK;
+        for (int i = 0; i < 2000 && rc == GD_OK; i++) {
+          rc = gd_sim_step(a, NULL);
+          if (rc == GD_OK) rc = gd_sim_step(b, NULL);
+          const gd_state *sa = gd_sim_state(a), *sb = gd_sim_state(b);
+          same = same && sa->t == sb->t && memcmp(sa->q, sb->q, sizeof sa->q) == 0 &&
+                 memcmp(sa->v, sb->v, sizeof sa->v) == 0;
+        }
+        gd_sim_stats st;
+        gd_sim_get_stats(b, &st);
+        printf("set_dt: 2000 steps of %.9g s, %llu events, bit-identical %d\n", dt, st.events,
+               same);
+        GD_CHECK_STATUS(rc, GD_OK);
+        GD_CHECK(st.events > 0);
+        GD_CHECK(same);
+      }
+      gd_sim_free(a);
+      gd_sim_free(b);
+      gd_model_free(m);
+    }
+  }
   printf("%d passed, %d failed\n", gd_test_passed_, gd_test_failed_);
   return gd_test_failed_ ? 1 : 0;
 }
