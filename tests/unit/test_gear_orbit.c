@@ -3,7 +3,7 @@
    flow and sensitivity driven by a minimal single-shooting Newton of this file (the generic
    solver is gd_orbit_shoot's): (a) constant k without backlash: the orbit is the static
    equilibrium and the monodromy's eigenvalues are those of modes' damped eigenvalues through
-   the Newmark map; (b) time-varying k without backlash: the orbit's h range and dynamic factor
+   the Newmark map, and exp(lambda T) at a step fine enough for the method's phase error; (b) time-varying k without backlash: the orbit's h range and dynamic factor
    are those of a long run's steady state; (c) the two trivial multipliers at 1 */
 #include <complex.h>
 #include <lapacke.h>
@@ -221,6 +221,43 @@ static void test_linear(void) {
   GD_CHECK(worst < 1e-8);
   GD_CHECK(triv < 1e-7);
   GD_CHECK(tmean < 1e-12);
+  /* exp(lambda T) itself: the method's phase error over the period, |lambda| T (|lambda| h)^2
+     / 12 for the fastest mode, is brought below 1e-9 by the step; the orbit is the static
+     equilibrium (above), so the monodromy is one flow's sensitivity from it */
+  double lmax = 0.0;
+  for (int k = 0; k < GD_NDOF; k++)
+    lmax = fmax(lmax, cabs(CMPLX(modes[k].damped_real, modes[k].damped_imag)));
+  const double h_fine = sqrt(12.0 * 1e-9 / (lmax * lmax * lmax * T));
+  gd_case cf = c;
+  char set[64];
+  snprintf(set, sizeof set, "solver.dt=%.17g", h_fine);
+  GD_CHECK_STATUS(gd_case_set(&cf, set, &err), GD_OK);
+  gd_gear_orbit *gf = gd_gear_orbit_create(&cf, NULL, &err);
+  GD_CHECK(gf != NULL);
+  if (gf) {
+    static double J[N * NC];
+    double x1[N];
+    const gd_periodic_ops *of = gd_gear_orbit_ops(gf);
+    GD_CHECK_STATUS(of->flow(gd_gear_orbit_ctx(gf), lambda, xe, 0.0, T, x0, x1, J, &err), GD_OK);
+    for (int i = 0; i < N; i++)
+      for (int j = 0; j < N; j++) Phi[i * N + j] = J[i * NC + j];
+    multipliers(Phi, mu);
+    double worst_fine = 0.0;
+    for (int k = 0; k < GD_NDOF; k++) {
+      if (modes[k].omega == 0.0) continue;
+      for (int sgn = 1; sgn >= -1; sgn -= 2) {
+        const double complex e = cexp(CMPLX(modes[k].damped_real, sgn * modes[k].damped_imag) * T);
+        double best = GD_INF;
+        for (int i = 0; i < N; i++) best = fmin(best, cabs(mu[i] - e) / cabs(e));
+        worst_fine = fmax(worst_fine, best);
+        if (modes[k].damped_imag == 0.0) break;
+      }
+    }
+    printf("  at a step of %.3e s (%.0f a period): multipliers vs exp(lambda T): worst relative "
+           "error %.3e\n", h_fine, T / h_fine, worst_fine);
+    GD_CHECK(worst_fine < 1e-8);
+  }
+  gd_gear_orbit_free(gf);
   gd_model_free(m);
   gd_gear_orbit_free(g);
 }
