@@ -753,6 +753,41 @@ static void chain_rhs(const tsys *s, double t, const double *x, const double *xe
   }
 }
 
+/* the doubled branch from a period-doubling point of b: orbits of two forcing periods
+   (gd_orbit_opts.periods = 2) shot at lambda_pd +- 1e-3 from the period-1 orbit there moved
+   along each state component in turn; one of them is a true period-2 orbit (its state after
+   one forcing period is not its start), and at least one is found */
+static void pd_switch(const gd_periodic_ops *ops, void *ctx, const branch *b) {
+  const gd_orbit *pd = NULL;
+  for (int i = 0; i < b->n && !pd; i++)
+    if (b->label[i] == GD_LABEL_PERIOD_DOUBLING) pd = &b->o[i];
+  GD_CHECK(pd != NULL);
+  if (!pd) return;
+  gd_orbit_opts oo = {.periods = 2};
+  int found = 0;
+  double sep = 0.0, lam_found = 0.0, mu_found = 0.0;
+  for (int side = -1; side <= 1 && !found; side += 2)
+    for (int k = 0; k < pd->n && !found; k++)
+      for (int sg = -1; sg <= 1 && !found; sg += 2) {
+        const double lam = pd->lambda + side * 1e-3;
+        double x[GD_ORBIT_MAX_DIM];
+        memcpy(x, pd->x0, sizeof(double) * (size_t)pd->n);
+        x[k] += sg * 0.05;
+        gd_orbit o;
+        gd_error err = {0};
+        if (gd_orbit_shoot(ops, ctx, lam, x, NULL, &oo, &o, &err) != GD_OK) continue;
+        double T, x1[GD_ORBIT_MAX_DIM], d = 0.0;
+        if (ops->period(ctx, lam, &T, &err) != GD_OK ||
+            ops->flow(ctx, lam, NULL, 0.0, T, o.x0, x1, NULL, &err) != GD_OK)
+          continue;
+        for (int i = 0; i < pd->n; i++) d = fmax(d, fabs(x1[i] - o.x0[i]));
+        if (d > 1e-3) found = 1, sep = d, lam_found = lam, mu_found = o.max_abs_multiplier;
+      }
+  printf("chain: period doubling at %.8f: a period-2 orbit at %.8f, x(T) - x(0) %.3e, max |mu| "
+         "%.4f\n", pd->lambda, lam_found, sep, mu_found);
+  GD_CHECK(found);
+}
+
 static void test_chain(void) {
   tsys s = {.n = 4, .steps = 2000, .nsw = 1, .sw_comp = {0}, .sw_at = {1.0}, .rhs = chain_rhs,
             .omega = omega_lambda};
@@ -779,6 +814,7 @@ static void test_chain(void) {
   GD_CHECK(res.neimark_sacker >= 1);
   GD_CHECK_EQ_INT(res.status, GD_OK);
   check_labels(b, 1e-4, "chain");
+  pd_switch(&ops, &s, b);
   /* 3-segment shooting (segment ends inside contact phases) finds the same labelled points */
   double lab1[64];
   int kind1[64], n1 = 0;
