@@ -199,7 +199,8 @@ typedef struct gd_gear_orbit_measures {
 
 /// Run the orbit from (x0, xe) at lambda over `periods` forcing periods and call fn (nullable)
 /// with the state at t = 0 and at every step end; the measures into *out (nullable). A
-/// non-zero return of fn stops it (GD_ECALLBACK).
+/// non-zero return of fn stops it (GD_ECALLBACK). A call without fn on the orbit (lambda,
+/// x0, xe, periods) of the last call that gave measures returns those without running it.
 GD_API int gd_gear_orbit_sample(gd_gear_orbit *g, double lambda, const double *x0,
                                 const double *xe, int periods,
                                 int (*fn)(void *user, const gd_state *st), void *user,

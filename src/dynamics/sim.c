@@ -794,42 +794,42 @@ size_t gdi_sim_last_points(const gd_sim *s, hist_point tmp[2], const hist_point 
   return last_step_points(s, tmp, pts);
 }
 
-int gdi_sim_set_speed(gd_sim *s, double speed_hz, gd_error *err) {
-  if (!s) GD_FAIL(err, GD_EINVAL, "gdi_sim_set_speed: sim is NULL");
+int gdi_sim_retune(gd_sim *s, double speed_hz, double dt, gd_error *err) {
+  if (!s) GD_FAIL(err, GD_EINVAL, "gdi_sim_retune: sim is NULL");
   if (!(speed_hz > 0.0) || !isfinite(speed_hz))
     GD_FAIL(err, GD_ERANGE, "drive.initial_speed_hz: must be a finite speed > 0 Hz, got %g",
             speed_hz);
+  if (!(dt > 0.0) || !isfinite(dt))
+    GD_FAIL(err, GD_ERANGE, "solver.dt: must be a finite step > 0 s, got %g", dt);
   const gd_case *c = gd_model_case(s->m);
   gd_case cs = *c;
   cs.drive.initial_speed_hz = speed_hz;
   cs.drive.initial_speed_rpm = GD_AUTO;
   gdi_rigid_speeds(&cs, s->w);
   /* what gdi_forces_init and gd_sim_create derive from the rigid rolling: the load law's
-     thresholds on the driven speed (a constant law keeps its unreachable ones), the STE's
-     phase table */
+     thresholds on the driven speed (a constant law keeps its unreachable ones) */
   s->law.sigma2 = s->w[1] < 0.0 ? -1.0 : 1.0;
   if (c->load.law == GD_LOAD_RELAY) {
     s->law.thr_up = c->load.speed_limit_ratio * fabs(s->w[1]);
     s->law.thr_down = (c->load.speed_limit_ratio - c->load.hysteresis_ratio) * fabs(s->w[1]);
   }
   s->law.v_slide = s->law.sigma2 * s->law.thr_up - s->w[1];
+  /* ... and from the step: the sub-step levels' constants, the drive phase table */
+  if (dt != s->dt) {
+    s->dt = dt;
+    s->idt = 1.0 / s->dt;
+    s->minsub = 1e-9 * s->dt;
+    s->hmin = s->dt / (double)s->KU;
+    step_constants_init(s);
+    grid_trig_init(&s->drive, s->om, s->dt);
+  }
+  /* the STE's phase table, from both */
   grid_trig_init(&s->ste, s->ord * s->w[0], s->dt);
   return gd_sim_reset(s, err);
 }
 
-int gdi_sim_set_dt(gd_sim *s, double dt, gd_error *err) {
-  if (!s) GD_FAIL(err, GD_EINVAL, "gdi_sim_set_dt: sim is NULL");
-  if (!(dt > 0.0) || !isfinite(dt))
-    GD_FAIL(err, GD_ERANGE, "solver.dt: must be a finite step > 0 s, got %g", dt);
-  /* what gd_sim_create derives from the step */
-  s->dt = dt;
-  s->idt = 1.0 / s->dt;
-  s->minsub = 1e-9 * s->dt;
-  s->hmin = s->dt / (double)s->KU;
-  step_constants_init(s);
-  grid_trig_init(&s->drive, s->om, s->dt);
-  grid_trig_init(&s->ste, s->ord * s->w[0], s->dt);
-  return gd_sim_reset(s, err);
+int gdi_sim_set_speed(gd_sim *s, double speed_hz, gd_error *err) {
+  return gdi_sim_retune(s, speed_hz, s ? s->dt : 1.0, err);
 }
 
 /* ---------------------------------------------------------------- queries and state */

@@ -32,10 +32,10 @@ int gdi_sim_set_constant_load(gd_sim *s, double T2, gd_error *err);
    sim of the same model at another drive.initial_speed_hz, without rebuilding the model */
 int gdi_sim_set_speed(gd_sim *s, double speed_hz, gd_error *err);
 
-/* sim.c: the nominal step set to dt (> 0) and what the sim derives from it (the sub-step
-   levels' Newmark constants, the drive and STE phase tables), then gd_sim_reset: the sim of
-   gd_sim_create with that step, without reallocating it */
-int gdi_sim_set_dt(gd_sim *s, double dt, gd_error *err);
+/* sim.c: gdi_sim_set_speed and the nominal step set to dt (> 0) at once, with what the sim
+   derives from the step (the sub-step levels' Newmark constants, the drive phase table): the
+   sim of gd_sim_create at that speed and step, without reallocating it; one gd_sim_reset */
+int gdi_sim_retune(gd_sim *s, double speed_hz, double dt, gd_error *err);
 
 /* the rigid-rolling rates w[2] of sim s, rad/s */
 void gdi_sim_rigid_rates(const gd_sim *s, double w[2]);

@@ -30,6 +30,12 @@ struct gd_gear_orbit {
   double s_dt, s_hz;
   double T2_0;      /* N m, the model's constant load torque */
   double T_hold;    /* s, the period whose grid the flows keep (hold_grid), 0: none */
+  /* the measures of the last sample (gd_gear_orbit_sample), for a second call on the same
+     orbit: the grazing function's, then the branch's own */
+  int have_last;
+  double last_lambda, last_x0[NX], last_xe;
+  int last_periods;
+  gd_gear_orbit_measures last;
 };
 
 static int gcd_int(int a, int b) {
@@ -93,12 +99,9 @@ static int ensure_sim(gd_gear_orbit *g, double lambda, double dt, const double *
     g->s_dt = dt;
     g->s_hz = gd_case_speed_hz(gd_model_case(g->m));
   }
-  if (g->s_dt != dt) {
-    if ((rc = gdi_sim_set_dt(g->s, dt, err)) != GD_OK) return rc;
+  if (g->s_dt != dt || g->s_hz != f) {
+    if ((rc = gdi_sim_retune(g->s, f, dt, err)) != GD_OK) return rc;
     g->s_dt = dt;
-  }
-  if (g->s_hz != f) {
-    if ((rc = gdi_sim_set_speed(g->s, f, err)) != GD_OK) return rc;
     g->s_hz = f;
   }
   return gdi_sim_set_constant_load(g->s, g->T2_0 + (xe ? xe[0] : 0.0), err);
@@ -307,6 +310,14 @@ int gd_gear_orbit_sample(gd_gear_orbit *g, double lambda, const double *x0, cons
                          gd_gear_orbit_measures *out, gd_error *err) {
   if (!g || !x0) GD_FAIL(err, GD_EINVAL, "gd_gear_orbit_sample: NULL argument");
   if (periods < 1) GD_FAIL(err, GD_ERANGE, "periods: must be >= 1, got %d", periods);
+  const double xe0 = xe ? xe[0] : 0.0;
+  const int same = g->have_last && lambda == g->last_lambda && periods == g->last_periods &&
+                   xe0 == g->last_xe && memcmp(x0, g->last_x0, sizeof g->last_x0) == 0;
+  if (same && !fn && out) {
+    *out = g->last;
+    return GD_OK;
+  }
+  g->have_last = 0;
   double T = 0.0, dt = 0.0;
   long long n = 0;
   int rc = period_grid(g, lambda, &T, &dt, &n, err);
@@ -388,6 +399,12 @@ int gd_gear_orbit_sample(gd_gear_orbit *g, double lambda, const double *x0, cons
     }
     out->impacts_per_period = episodes;
     out->double_sided = dbl;
+    g->have_last = 1;
+    g->last_lambda = lambda;
+    g->last_periods = periods;
+    g->last_xe = xe0;
+    memcpy(g->last_x0, x0, sizeof g->last_x0);
+    g->last = *out;
   }
   free(flag);
   return rc;

@@ -219,7 +219,7 @@ int main(void) {
     }
   }
   {
-    /* gdi_sim_set_dt gives the sim that gd_sim_create gives at that step: the same bits over
+    /* gdi_sim_retune gives the sim that gd_sim_create gives at that step: the same bits over
        a run with contact events (the paper-fit case, located, from rest) */
     const char *sets[] = {"solver.transitions=locate", "load.law=constant"};
     gd_model *m = model_of(GD_SOURCE_DIR "/examples/cobem2023-backlash-paperfit.yaml", sets, 2);
@@ -232,8 +232,9 @@ int main(void) {
       gd_sim *b = gd_sim_create(m, &so, NULL);
       GD_CHECK(a && b);
       if (a && b) {
-        GD_CHECK_STATUS(gdi_sim_set_dt(a, dt, NULL), GD_OK);
-        GD_CHECK_STATUS(gdi_sim_set_dt(a, 0.0, NULL), GD_ERANGE);
+        const double f = gd_case_speed_hz(gd_model_case(m));
+        GD_CHECK_STATUS(gdi_sim_retune(a, f, 0.0, NULL), GD_ERANGE);
+        GD_CHECK_STATUS(gdi_sim_retune(a, f, dt, NULL), GD_OK);
         int same = 1, rc = GD_OK;
         for (int i = 0; i < 2000 && rc == GD_OK; i++) {
           rc = gd_sim_step(a, NULL);
@@ -244,7 +245,7 @@ int main(void) {
         }
         gd_sim_stats st;
         gd_sim_get_stats(b, &st);
-        printf("set_dt: 2000 steps of %.9g s, %llu events, bit-identical %d\n", dt, st.events,
+        printf("retune: 2000 steps of %.9g s, %llu events, bit-identical %d\n", dt, st.events,
                same);
         GD_CHECK_STATUS(rc, GD_OK);
         GD_CHECK(st.events > 0);
