@@ -88,6 +88,9 @@ int cli_case_command(const char *command, int argc, char **argv, const cli_opt *
 /* SIGINT and SIGTERM only raise the returned flag from now on (a run stops at its next
    step with valid outputs) */
 volatile sig_atomic_t *cli_catch_stop_signals(void);
+/* the flag cli_catch_stop_signals's handlers set (0 until a handler is installed and a
+   signal comes), for a library call that starts catching them midway */
+volatile sig_atomic_t *cli_stop_flag(void);
 
 /* exit status for a library status code: 0, 1 (run-time failure), 2 (refused), 130 */
 int cli_exit_status(int code);

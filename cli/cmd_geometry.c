@@ -1,141 +1,61 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* cmd_geometry.c: "geardyn geometry": every derived geometric quantity, as a table or JSON */
+/* cmd_geometry.c: "geardyn geometry": every derived geometric quantity, as JSON
+   (gd_geometry_json) or as a table read from that JSON */
 #include <cjson/cJSON.h>
-#include <math.h>
-#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "cli.h"
 
-/* how a quantity is shown: JSON name = name + suffix; angles also in degrees */
-typedef enum qkind { Q_M, Q_RAD, Q_ONE, Q_HZ, Q_S, Q_KG, Q_KGM2, Q_RADS, Q_INT } qkind;
+/* the unit of a key's suffix (the longest suffix first); "-" without one */
+static const struct {
+  const char *suffix, *unit;
+} units[] = {{"_rad_s", "rad/s"}, {"_kg_m2", "kg m^2"}, {"_rad", "rad"}, {"_hz", "Hz"},
+             {"_kg", "kg"},       {"_m", "m"},           {"_s", "s"}};
 
-typedef struct quantity {
-  const char *name;
-  size_t off;
-  qkind kind;
-} quantity;
-
-static const char *const suffix[] = {"_m", "_rad", "", "_hz", "_s", "_kg", "_kg_m2", "_rad_s", ""};
-static const char *const unit[] = {"m", "rad", "-", "Hz", "s", "kg", "kg m^2", "rad/s", "-"};
-
-#define PQ(n, k) {#n, offsetof(gd_geometry, n), k}
-static const quantity pair_q[] = {
-    PQ(normal_module, Q_M),
-    PQ(transverse_module, Q_M),
-    PQ(normal_pressure_angle, Q_RAD),
-    PQ(transverse_pressure_angle, Q_RAD),
-    PQ(helix_angle, Q_RAD),
-    PQ(base_helix_angle, Q_RAD),
-    PQ(working_pressure_angle, Q_RAD),
-    PQ(standard_center_distance, Q_M),
-    PQ(center_distance, Q_M),
-    PQ(face_width, Q_M),
-    PQ(transverse_pitch, Q_M),
-    PQ(transverse_base_pitch, Q_M),
-    PQ(normal_base_pitch, Q_M),
-    PQ(axial_pitch, Q_M),
-    PQ(line_of_action_length, Q_M),
-    PQ(path_start, Q_M),
-    PQ(path_end, Q_M),
-    PQ(path_of_contact, Q_M),
-    PQ(face_advance, Q_M),
-    PQ(transverse_contact_ratio, Q_ONE),
-    PQ(overlap_ratio, Q_ONE),
-    PQ(total_contact_ratio, Q_ONE),
-    PQ(gear_ratio, Q_ONE),
-    PQ(mesh_angle_period, Q_RAD),
-    PQ(mesh_frequency, Q_HZ),
-    PQ(mesh_period, Q_S),
-};
-
-#define GQ(n, k) {#n, offsetof(gd_gear_geometry, n), k}
-static const quantity gear_q[] = {
-    {"teeth", offsetof(gd_gear_geometry, teeth), Q_INT},
-    GQ(reference_radius, Q_M),
-    GQ(base_radius, Q_M),
-    GQ(tip_radius, Q_M),
-    GQ(root_radius, Q_M),
-    GQ(working_pitch_radius, Q_M),
-    GQ(form_radius, Q_M),
-    GQ(tip_thickness, Q_M),
-    GQ(virtual_teeth, Q_ONE),
-    GQ(half_tooth_angle_base, Q_RAD),
-    GQ(mass, Q_KG),
-    GQ(polar_inertia, Q_KGM2),
-    GQ(diametral_inertia, Q_KGM2),
-    GQ(initial_speed, Q_RADS),
-    {"undercut", offsetof(gd_gear_geometry, undercut), Q_INT},
-};
-
-static double value_of(const void *base, const quantity *q) {
-  const char *p = (const char *)base + q->off;
-  return q->kind == Q_INT ? (double)*(const int *)p : *(const double *)p;
+/* the key's quantity name into name (the key less its suffix) and the unit */
+static const char *split_key(const char *key, char *name, size_t n) {
+  size_t len = strlen(key);
+  for (size_t i = 0; i < sizeof units / sizeof units[0]; i++) {
+    size_t sl = strlen(units[i].suffix);
+    if (len > sl && strcmp(key + len - sl, units[i].suffix) == 0) {
+      snprintf(name, n, "%.*s", (int)(len - sl), key);
+      return units[i].unit;
+    }
+  }
+  snprintf(name, n, "%s", key);
+  return "-";
 }
 
-/* add the quantities of one object (the pair or a gear) to a JSON object */
-static bool add_json(cJSON *obj, const void *base, const quantity *q, size_t n) {
-  char name[96];
-  for (size_t i = 0; i < n; i++) {
-    double v = value_of(base, &q[i]);
-    if (!strcmp(q[i].name, "undercut")) {
-      if (!cJSON_AddBoolToObject(obj, q[i].name, v != 0)) return false;
+/* one aligned line per quantity of obj: name, value, unit (an angle's _deg beside its _rad;
+   the counts and flags as integers) */
+static void print_rows(const cJSON *obj) {
+  for (const cJSON *it = obj->child; it; it = it->next) {
+    char name[96];
+    size_t len = strlen(it->string);
+    if (cJSON_IsObject(it) || cJSON_IsString(it) || cJSON_IsNull(it)) continue;
+    if (len > 4 && strcmp(it->string + len - 4, "_deg") == 0) continue;
+    if (cJSON_IsBool(it) || strcmp(it->string, "teeth") == 0) {
+      printf("  %-28s %16d\n", it->string, cJSON_IsBool(it) ? cJSON_IsTrue(it) : it->valueint);
       continue;
     }
-    snprintf(name, sizeof name, "%s%s", q[i].name, suffix[q[i].kind]);
-    if (!cJSON_AddNumberToObject(obj, name, v)) return false;
-    if (q[i].kind == Q_RAD) {
-      snprintf(name, sizeof name, "%s_deg", q[i].name);
-      if (!cJSON_AddNumberToObject(obj, name, v * 180 / 3.14159265358979323846)) return false;
+    const char *unit = split_key(it->string, name, sizeof name);
+    if (strcmp(unit, "rad") == 0 && it->next) {
+      printf("  %-28s %16.9g %-7s (%.6f deg)\n", name, it->valuedouble, unit,
+             it->next->valuedouble);
+    } else {
+      printf("  %-28s %16.9g %s\n", name, it->valuedouble, unit);
     }
   }
-  return true;
 }
 
-static int print_json(const gd_case *c, const gd_geometry *g) {
-  cJSON *root = cJSON_CreateObject();
-  bool ok = root != NULL;
-  ok = ok && cJSON_AddStringToObject(root, "geardyn_version", gd_version_string());
-  ok = ok && (c->source[0] ? cJSON_AddStringToObject(root, "case", c->source)
-                           : cJSON_AddNullToObject(root, "case"));
-  ok = ok && add_json(root, g, pair_q, sizeof pair_q / sizeof pair_q[0]);
-  for (int i = 0; ok && i < 2; i++) {
-    cJSON *gear = cJSON_AddObjectToObject(root, i == 0 ? "gear1" : "gear2");
-    ok = gear && add_json(gear, &g->gear[i], gear_q, sizeof gear_q / sizeof gear_q[0]);
-  }
-  char *text = ok ? cJSON_Print(root) : NULL;
-  cJSON_Delete(root);
-  if (!text) {
-    cli_error("geometry: out of memory");
-    return CLI_FAIL;
-  }
-  puts(text);
-  cJSON_free(text);
-  return CLI_OK;
-}
-
-/* one aligned line per quantity: name, value, unit (angles also in degrees) */
-static void print_rows(const void *base, const quantity *q, size_t n) {
-  for (size_t i = 0; i < n; i++) {
-    double v = value_of(base, &q[i]);
-    if (q[i].kind == Q_INT)
-      printf("  %-28s %16d\n", q[i].name, (int)v);
-    else if (q[i].kind == Q_RAD)
-      printf("  %-28s %16.9g %-7s (%.6f deg)\n", q[i].name, v, unit[q[i].kind],
-             v * 180 / 3.14159265358979323846);
-    else
-      printf("  %-28s %16.9g %s\n", q[i].name, v, unit[q[i].kind]);
-  }
-}
-
-static void print_table(const gd_case *c, const gd_geometry *g) {
+static void print_table(const gd_case *c, const cJSON *root) {
   printf("geometry of %s\n\npair\n", c->source[0] ? c->source : "the built-in case");
-  print_rows(g, pair_q, sizeof pair_q / sizeof pair_q[0]);
+  print_rows(root);
   for (int i = 0; i < 2; i++) {
     printf("\ngear%d%s\n", i + 1, i == 0 ? " (driving)" : " (driven)");
-    print_rows(&g->gear[i], gear_q, sizeof gear_q / sizeof gear_q[0]);
+    print_rows(cJSON_GetObjectItemCaseSensitive(root, i == 0 ? "gear1" : "gear2"));
   }
 }
 
@@ -144,20 +64,23 @@ int cmd_geometry(int argc, char **argv) {
   gd_case *c = NULL;
   int status = cli_case_command("geometry", argc, argv, NULL, &json, &c);
   if (status != CLI_OK) return status == CLI_HELP_SHOWN ? CLI_OK : status;
-  {
-    gd_geometry g;
-    gd_error err = {0};
-    err.warn = cli_warn;
-    int rc = gd_geometry_compute(c, &g, &err);
-    if (rc != GD_OK) {
-      cli_error("%s", err.msg);
-      status = cli_exit_status(rc);
-    } else if (json) {
-      status = print_json(c, &g);
-    } else {
-      print_table(c, &g);
-    }
+  gd_error err = {0};
+  err.warn = cli_warn;
+  char *text = NULL;
+  int rc = gd_geometry_json(c, &text, &err);
+  if (rc != GD_OK) {
+    cli_error("%s", err.msg);
+    status = cli_exit_status(rc);
+  } else if (json) {
+    fputs(text, stdout);
+  } else {
+    cJSON *root = cJSON_Parse(text);
+    if (root) print_table(c, root);
+    else status = cli_exit_status(GD_ENOMEM);
+    if (!root) cli_error("geometry: out of memory");
+    cJSON_Delete(root);
   }
+  gd_free(text);
   free(c);
   return status;
 }

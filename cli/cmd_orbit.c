@@ -1,66 +1,18 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* cmd_orbit.c: "geardyn orbit": the periodic steady state of the gear pair by shooting
-   (gd_gear_orbit_* with gd_orbit_shoot), its Floquet multipliers and stability, and the
-   orbit's measures; with -o, orbit.json and orbit.csv sampled over one orbit period */
-#include <cjson/cJSON.h>
+/* cmd_orbit.c: "geardyn orbit": the periodic steady state of the gear pair (gd_orbit_case),
+   its Floquet multipliers and stability, and the orbit's measures, as a table or JSON; with
+   -o, orbit.json and orbit.csv sampled over one orbit period */
 #include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include <geardyn/gd_orbit.h>
-
 #include "cli.h"
 #include "orbit_common.h"
 
-/* the orbit and what was measured on it */
-typedef struct orbit_out {
-  const gd_orbit *o;
-  const gd_gear_orbit_measures *me;
-  const char *status;
-} orbit_out;
-
-static cJSON *mult_array(const gd_multiplier *mu, int n) {
-  cJSON *a = cJSON_CreateArray();
-  for (int i = 0; a && i < n; i++) {
-    cJSON *e = cJSON_CreateObject();
-    cJSON_AddNumberToObject(e, "re", mu[i].re);
-    cJSON_AddNumberToObject(e, "im", mu[i].im);
-    cJSON_AddNumberToObject(e, "abs", mu[i].abs);
-    cJSON_AddItemToArray(a, e);
-  }
-  return a;
-}
-
-static cJSON *orbit_json(const orbit_out *r) {
-  cJSON *j = cJSON_CreateObject();
-  const gd_orbit *o = r->o;
-  const gd_gear_orbit_measures *me = r->me;
-  cli_json_num(j, "period", me ? me->period : o->period);
-  cli_json_num(j, "mean_speed", me ? me->mean_speed : (double)NAN);
-  cJSON_AddItemToObject(j, "multipliers", mult_array(o->multipliers, o->n_multipliers));
-  cJSON_AddItemToObject(j, "trivial_multipliers", mult_array(o->trivial, o->n_trivial));
-  cli_json_num(j, "max_abs_multiplier", o->max_abs_multiplier);
-  cJSON_AddBoolToObject(j, "stable", o->stable != 0);
-  cli_json_num(j, "dynamic_factor", me ? me->dynamic_factor : (double)NAN);
-  cli_json_num(j, "dte_rms", me ? me->dte_rms : (double)NAN);
-  cli_json_num(j, "h_min", me ? me->h_min : (double)NAN);
-  cli_json_num(j, "h_max", me ? me->h_max : (double)NAN);
-  cli_json_num(j, "p_min", me ? me->p_min : (double)NAN);
-  cli_json_num(j, "p_max", me ? me->p_max : (double)NAN);
-  cli_json_num(j, "contact_loss_fraction", me ? me->contact_loss_fraction : (double)NAN);
-  cJSON_AddNumberToObject(j, "impacts_per_period", me ? me->impacts_per_period : 0);
-  cJSON_AddBoolToObject(j, "double_sided", me && me->double_sided);
-  cli_json_num(j, "residual", o->residual);
-  cJSON_AddNumberToObject(j, "iterations", o->iterations);
-  cJSON_AddStringToObject(j, "status", r->status);
-  return j;
-}
-
-static void print_table(const orbit_out *r) {
-  const gd_orbit *o = r->o;
-  const gd_gear_orbit_measures *me = r->me;
+static void print_table(const gd_orbit_case_result *r) {
+  const gd_orbit *o = &r->orbit;
+  const gd_gear_orbit_measures *me = r->measured ? &r->measures : NULL;
   printf("periodic orbit: %s after %d Newton iterations (residual %.3g)\n", r->status,
          o->iterations, o->residual);
   if (me) {
@@ -85,13 +37,40 @@ static void print_table(const orbit_out *r) {
     printf("    %+.9f %+.9f  %.9f\n", o->trivial[i].re, o->trivial[i].im, o->trivial[i].abs);
 }
 
-/* orbit.csv: the time-series columns of simulate at every step of the orbit's grid */
+/* orbit.csv: the time-series columns of simulate at every step of the orbit's grid, the
+   file made (with OUTDIR) at the first row, once the orbit is found */
 typedef struct csv_sink {
+  const char *outdir;
+  char path[4096];
   FILE *f;
+  int failed; /* the status of a failure to make OUTDIR (1) or the file (2), after its message */
+  int code;   /* OUTDIR's gd_status */
 } csv_sink;
+
+static int csv_open(csv_sink *c) {
+  gd_error err = {0};
+  if (gd_fs_make_dirs(c->outdir, &err) != GD_OK) {
+    cli_error("%s", err.msg);
+    c->failed = 1;
+    c->code = err.code;
+    return 1;
+  }
+  snprintf(c->path, sizeof c->path, "%s/orbit.csv", c->outdir);
+  c->f = fopen(c->path, "w");
+  if (!c->f) {
+    cli_error("%s: cannot write: %s", c->path, strerror(errno));
+    c->failed = 2;
+    return 1;
+  }
+  for (int i = 0; i < GD_COLUMNS; i++)
+    fprintf(c->f, "%s%s[%s]", i ? "," : "", gd_column_name(i), gd_column_unit(i));
+  fputc('\n', c->f);
+  return 0;
+}
 
 static int csv_row(void *user, const gd_state *st) {
   csv_sink *c = user;
+  if (!c->f && (c->failed || csv_open(c))) return 1;
   double row[GD_COLUMNS];
   int k = 0;
   row[k++] = st->t;
@@ -117,74 +96,46 @@ int cmd_orbit(int argc, char **argv) {
                          {NULL, NULL, NULL, NULL, NULL, NULL}};
   int status = cli_case_command("orbit", argc, argv, own, &json, &c);
   if (status != CLI_OK) return status == CLI_HELP_SHOWN ? CLI_OK : status;
-  int periods = 1;
-  if (cli_orbit_periods("orbit", periods_text, &periods) != CLI_OK) {
+  gd_orbit_case_opts opts;
+  gd_orbit_case_opts_default(&opts);
+  if (cli_orbit_periods("orbit", periods_text, &opts.periods) != CLI_OK) {
     free(c);
     return CLI_USAGE;
   }
+  csv_sink sink = {.outdir = outdir};
+  if (outdir) {
+    opts.sample = csv_row;
+    opts.sample_ctx = &sink;
+  }
   gd_error err = {0};
   err.warn = cli_warn;
-  gd_gear_orbit *g = cli_gear_orbit(c, NULL, &status);
-  if (!g) {
-    free(c);
-    return status;
-  }
-  const double lambda = gd_gear_orbit_param(g);
-  gd_orbit o;
-  gd_gear_orbit_measures me;
-  gd_orbit_opts opts = {0};
-  opts.periods = periods;
-  int rc = cli_orbit_shoot(g, lambda, &opts, &o, &err);
-  const int converged = rc == GD_OK;
-  if (!converged) cli_error("%s", err.msg);
-  FILE *csv = NULL;
-  char path[4096];
-  if (converged && outdir) {
-    if (gd_fs_make_dirs(outdir, &err) != GD_OK) {
-      cli_error("%s", err.msg);
-      gd_gear_orbit_free(g);
-      free(c);
-      return cli_exit_status(err.code);
-    }
-    snprintf(path, sizeof path, "%s/orbit.csv", outdir);
-    csv = fopen(path, "w");
-    if (!csv) {
-      cli_error("%s: cannot write: %s", path, strerror(errno));
-      rc = GD_EIO;
-    } else {
-      for (int i = 0; i < GD_COLUMNS; i++)
-        fprintf(csv, "%s%s[%s]", i ? "," : "", gd_column_name(i), gd_column_unit(i));
-      fputc('\n', csv);
-    }
-  }
-  int have_me = 0;
-  if (converged && rc == GD_OK) {
-    csv_sink sink = {csv};
-    rc = gd_gear_orbit_sample(g, lambda, o.x0, o.xe, periods, csv ? csv_row : NULL, &sink, &me,
-                              &err);
-    if (rc != GD_OK) cli_error("%s", err.msg);
-    have_me = rc == GD_OK;
-  }
-  if (csv && fclose(csv) != 0 && rc == GD_OK) {
-    cli_error("%s: cannot write: %s", path, strerror(errno));
+  gd_orbit_case_result *r = malloc(sizeof *r);
+  char *text = NULL;
+  int rc = r ? gd_orbit_case(c, &opts, r, &text, &err) : GD_ENOMEM;
+  if (!r) cli_error("orbit: out of memory");
+  else if (!text) cli_error("%s", err.msg); /* refused, or out of memory */
+  else if (rc != GD_OK && !sink.failed) cli_error("%s", err.msg);
+  /* a converged orbit whose sampling failed before its first row: OUTDIR and orbit.csv's
+     header all the same, as for the rows */
+  if (outdir && r && text && r->converged && !sink.f && !sink.failed) csv_open(&sink);
+  if (sink.failed == 2) rc = GD_EIO;
+  if (sink.f && fclose(sink.f) != 0 && rc == GD_OK) {
+    cli_error("%s: cannot write: %s", sink.path, strerror(errno));
     rc = GD_EIO;
   }
-  orbit_out r = {&o, have_me ? &me : NULL,
-                 converged ? (rc == GD_OK ? "converged" : "measures failed") : "no convergence"};
-  cJSON *j = orbit_json(&r);
+  if (sink.failed == 1) rc = sink.code; /* OUTDIR could not be made: nothing else is done */
+  const int converged = r && text && r->converged && sink.failed != 1;
   if (outdir && converged) {
+    char path[4096];
     snprintf(path, sizeof path, "%s/orbit.json", outdir);
-    if (cli_write_json_file(path, j) != CLI_OK && rc == GD_OK) rc = GD_EIO;
+    if (cli_write_text_file(path, text) != CLI_OK && rc == GD_OK) rc = GD_EIO;
   }
-  if (json) {
-    char *text = cJSON_Print(j);
-    if (text) puts(text);
-    free(text);
-  } else if (converged) {
-    print_table(&r);
+  if (text && sink.failed != 1) {
+    if (json) fputs(text, stdout);
+    else if (converged) print_table(r);
   }
-  cJSON_Delete(j);
-  gd_gear_orbit_free(g);
+  gd_free(text);
+  free(r);
   free(c);
   return cli_exit_status(rc);
 }

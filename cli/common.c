@@ -243,3 +243,5 @@ volatile sig_atomic_t *cli_catch_stop_signals(void) {
   sigaction(SIGTERM, &sa, NULL);
   return &stop_flag;
 }
+
+volatile sig_atomic_t *cli_stop_flag(void) { return &stop_flag; }

@@ -2,10 +2,12 @@
 /* status.c: status messages, error formatting and the version query */
 #include <stdarg.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 #include <gsl/gsl_errno.h>
 
 #include "gd_internal.h"
+#include "geardyn/gd_json.h"
 #include "geardyn/gd_version.h"
 
 const char *gd_strerror(int code) {
@@ -33,6 +35,9 @@ const char *gd_status_name(int code) {
 int gd_version_number(void) { return GD_VERSION_NUMBER; }
 
 const char *gd_version_string(void) { return GD_VERSION_STRING; }
+
+/* declared in gd_json.h (and gd_embed.h): what the library malloc'd for the caller */
+void gd_free(void *p) { free(p); }
 
 int gdi_fail(gd_error *err, int code, const char *fmt, ...) {
   if (err) {

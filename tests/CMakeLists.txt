@@ -61,6 +61,11 @@ add_test(NAME test_case_set_core_vs_full
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/api/compare_set_values.cmake)
 set_tests_properties(test_case_set_core_vs_full PROPERTIES LABELS unit TIMEOUT 300)
 
+# the JSON texts' test parses them
+if(TARGET test_json)
+  target_link_libraries(test_json PRIVATE PkgConfig::CJSON)
+endif()
+
 # the gear orbit's test solves its own shooting Newton and eigenproblems (LAPACKE)
 if(TARGET test_gear_orbit)
   target_link_libraries(test_gear_orbit PRIVATE PkgConfig::LAPACKE)

@@ -10,6 +10,8 @@
 
 #include "fsutil.h"
 #include "gd_internal.h"
+#include "geardyn/gd_json.h"
+#include "json_text.h"
 #include "summary.h"
 
 /* ------------------------------------------------------------ gd_analyze */
@@ -109,17 +111,20 @@ static size_t column_set(const int *use, size_t n, int *cols) {
   return m;
 }
 
-/* one analysis of an OUTDIR: its inputs, the steady window and the series resampled on it */
+/* one analysis of an OUTDIR or of series in memory: its inputs, the steady window and the
+   series resampled on it */
 typedef struct {
-  const char *outdir;
+  const char *outdir;            /* NULL: the series in memory, mts and mps */
+  const gd_series *mts, *mps;    /* the caller's series (not owned), when outdir is NULL */
   gd_analyze_opts o;
   int ic_t, ic_obs, ic_p, ic_th; /* column indices of t, the observable, p and thx1 */
   int ic_T1, ic_F, ic_w1;        /* ... of T1, mesh_force and dthx1 (the fatigue spectra) */
   gd_case c;                     /* the case stored in OUTDIR */
   char run_status[16];           /* of its summary.json; "" if there is none */
   double t_stop;
-  char ts_path[GD_PATH_MAX + 64];
-  gd_series ts, ps;   /* the time series and the Poincare samples */
+  char ts_path[GD_PATH_MAX + 64]; /* the time series' file, or "the time series" */
+  gd_series ts, ps;   /* the time series and the Poincare samples (the caller's columns when
+                         outdir is NULL) */
   gd_strobe strobe;   /* the case's strobe (gd_case_strobe) */
   double period, from, h; /* strobe period, window start, output step */
   size_t m;           /* samples in the window */
@@ -139,8 +144,10 @@ static void analyze_run_free(analyze_run *r) {
   free(r->y);
   free(r->th);
   free(r->pz);
-  gd_series_free(&r->ts);
-  gd_series_free(&r->ps);
+  if (r->outdir) {
+    gd_series_free(&r->ts);
+    gd_series_free(&r->ps);
+  }
 }
 
 /* the options in use (defaults for what is unset), the result cleared and the columns */
@@ -266,12 +273,14 @@ static int steady_window(analyze_run *r, gd_analysis *out, gd_error *err) {
   if (partial && from != from_case)
     snprintf(moved, sizeof moved, " (it stopped before its steady window from %g s held a strobe "
              "period: the second half of what it wrote)", from_case);
+  const char *what = r->outdir ? r->outdir : "analyze";
   if (!r->run_status[0])
-    gdi_warn(err, "%s: no summary.json: the run did not finish; the analysis covers what it "
-             "wrote, %g s to %g s%s", r->outdir, out->window_from, out->window_to, moved);
+    gdi_warn(err, "%s: %s: the run did not finish; the analysis covers what it wrote, %g s to "
+             "%g s%s", what, r->outdir ? "no summary.json" : "no run status",
+             out->window_from, out->window_to, moved);
   else if (partial)
     gdi_warn(err, "%s: the run was %s at t = %g s; the analysis covers %g s to %g s of it%s",
-             r->outdir, r->run_status, isfinite(r->t_stop) ? r->t_stop : t[n - 1],
+             what, r->run_status, isfinite(r->t_stop) ? r->t_stop : t[n - 1],
              out->window_from, out->window_to, moved);
   if (partial) {
     r->c.solver.duration = t[n - 1];
@@ -311,7 +320,7 @@ static int resample_window(analyze_run *r, gd_analysis *out, gd_error *err) {
   if ((rc = resample(t, r->ts.col[r->ic_obs], n, from, h, m, r->y, err)) != GD_OK) return rc;
   /* the observable's column is needed again only to interpolate the strobe samples of a run
      that stopped before poincare.csv reached its window (interpolated_strobes) */
-  if (r->ic_obs != r->ic_t && !(out->partial && poincare_first(r) == r->ps.n)) {
+  if (r->outdir && r->ic_obs != r->ic_t && !(out->partial && poincare_first(r) == r->ps.n)) {
     free(r->ts.col[r->ic_obs]);
     r->ts.col[r->ic_obs] = NULL;
   }
@@ -369,15 +378,70 @@ enum { STREAM_ROWS = 65536 };
    row (the summary's window, at the rows written: every output.every-th step), each the
    numbers of its one-call form (gd_impacts_compute, gd_fatigue_series). The fatigue's
    outcome is kept for its stage (fatigue below). */
+typedef struct stream_pass {
+  gdi_impacts_acc ia;
+  double T1a, Fa, wa; /* the row before the chunk's first */
+} stream_pass;
+
+/* the rows r0 .. r0 + ch->n - 1 of the pass (t: the whole time column) */
+static void stream_chunk(analyze_run *r, gd_analysis *out, stream_pass *sp, const double *t,
+                         const gd_series *ch, size_t r0) {
+  const double *tc = t + r0, *T1 = ch->col[r->ic_T1], *F = ch->col[r->ic_F];
+  const double *w1 = ch->col[r->ic_w1];
+  gd_fatigue *fat = &out->fatigue;
+  gdi_impacts_add(&sp->ia, tc, ch->col[r->ic_p], ch->n);
+  for (size_t i = 0; i < ch->n && r->fatigue_rc == GD_OK; i++) {
+    if (!isfinite(tc[i]) || !isfinite(T1[i]) || !isfinite(F[i]) || !isfinite(w1[i])) {
+      r->fatigue_rc = gdi_fail(&r->fatigue_err, GD_EINVAL,
+                               "gd_fatigue_series: row %zu is not finite", r0 + i);
+      break;
+    }
+    if (r0 + i > 0)
+      gd_fatigue_step(fat, r->from, t[r0 + i - 1], sp->T1a, sp->Fa, sp->wa, tc[i], T1[i], F[i],
+                      w1[i]);
+    if (tc[i] >= r->from) gd_rainflow_add(&fat->rainflow, F[i]);
+    sp->T1a = T1[i];
+    sp->Fa = F[i];
+    sp->wa = w1[i];
+  }
+}
+
+/* the rows of OUTDIR's time series in chunks through stream_chunk: the count of rows read */
+static int stream_file(analyze_run *r, gd_analysis *out, stream_pass *sp, size_t *rows,
+                       gd_error *err) {
+  const double *t = r->ts.col[r->ic_t];
+  const int use[4] = {r->ic_p, r->ic_T1, r->ic_F, r->ic_w1};
+  int cols[GD_COLUMNS];
+  size_t ncols = column_set(use, 4, cols);
+  gdi_series_chunks *rd = NULL;
+  int rc = gdi_series_chunks_open(r->outdir, "timeseries", cols, ncols, STREAM_ROWS, &rd, err);
+  size_t row = 0;
+  while (rc == GD_OK) {
+    gd_series ch;
+    size_t r0 = 0;
+    rc = gdi_series_chunks_next(rd, &ch, &r0, err);
+    if (rc != GD_OK || ch.n == 0) break;
+    if (r0 + ch.n > r->ts.n) {
+      rc = gdi_fail(err, GD_EFORMAT, "%s: changed while it was read", r->ts_path);
+      break;
+    }
+    stream_chunk(r, out, sp, t, &ch, r0);
+    row = r0 + ch.n;
+  }
+  gdi_series_chunks_close(rd);
+  *rows = row;
+  return rc;
+}
+
 static int stream_rows(analyze_run *r, gd_analysis *out, gd_error *err) {
   const double *t = r->ts.col[r->ic_t];
   size_t n = r->ts.n, m = r->m;
   double mesh_cycles = r->c.gear1.teeth * (r->th[m - 1] - r->th[0]) / (2.0 * M_PI);
-  gdi_impacts_acc ia;
-  int rc = gdi_impacts_begin(&ia, 0.5 * r->c.pair.backlash, r->from, r->period, mesh_cycles,
+  stream_pass sp = {.T1a = 0, .Fa = 0, .wa = 0};
+  int rc = gdi_impacts_begin(&sp.ia, 0.5 * r->c.pair.backlash, r->from, r->period, mesh_cycles,
                              t[0], t[n - 1], &out->impacts, err);
   if (rc != GD_OK) return rc;
-  const double sn = r->c.analysis.sn_exponent, from = r->from;
+  const double sn = r->c.analysis.sn_exponent;
   r->fatigue_err = gdi_error_child(err);
   r->fatigue_rc = GD_OK;
   if (!(sn > 1.0 && sn <= 50.0))
@@ -385,45 +449,15 @@ static int stream_rows(analyze_run *r, gd_analysis *out, gd_error *err) {
                              "gd_fatigue_series: sn_exponent %g is outside (1, 50]", sn);
   gd_fatigue *fat = &out->fatigue;
   gd_fatigue_init(fat, sn);
-  const int use[4] = {r->ic_p, r->ic_T1, r->ic_F, r->ic_w1};
-  int cols[GD_COLUMNS];
-  size_t ncols = column_set(use, 4, cols);
-  gdi_series_chunks *rd = NULL;
-  rc = gdi_series_chunks_open(r->outdir, "timeseries", cols, ncols, STREAM_ROWS, &rd, err);
-  double T1a = 0, Fa = 0, wa = 0; /* the row before the chunk's first */
-  size_t row = 0;
-  while (rc == GD_OK) {
-    gd_series ch;
-    size_t r0 = 0;
-    rc = gdi_series_chunks_next(rd, &ch, &r0, err);
-    if (rc != GD_OK || ch.n == 0) break;
-    if (r0 + ch.n > n) {
-      rc = gdi_fail(err, GD_EFORMAT, "%s: changed while it was read", r->ts_path);
-      break;
-    }
-    const double *tc = t + r0, *T1 = ch.col[r->ic_T1], *F = ch.col[r->ic_F];
-    const double *w1 = ch.col[r->ic_w1];
-    gdi_impacts_add(&ia, tc, ch.col[r->ic_p], ch.n);
-    for (size_t i = 0; i < ch.n && r->fatigue_rc == GD_OK; i++) {
-      if (!isfinite(tc[i]) || !isfinite(T1[i]) || !isfinite(F[i]) || !isfinite(w1[i])) {
-        r->fatigue_rc = gdi_fail(&r->fatigue_err, GD_EINVAL,
-                                 "gd_fatigue_series: row %zu is not finite", r0 + i);
-        break;
-      }
-      if (r0 + i > 0)
-        gd_fatigue_step(fat, from, t[r0 + i - 1], T1a, Fa, wa, tc[i], T1[i], F[i], w1[i]);
-      if (tc[i] >= from) gd_rainflow_add(&fat->rainflow, F[i]);
-      T1a = T1[i];
-      Fa = F[i];
-      wa = w1[i];
-    }
-    row = r0 + ch.n;
-  }
-  gdi_series_chunks_close(rd);
+  size_t row = n;
+  if (r->outdir)
+    rc = stream_file(r, out, &sp, &row, err);
+  else
+    stream_chunk(r, out, &sp, t, r->mts, 0);
   if (rc == GD_OK && row != n)
     rc = gdi_fail(err, GD_EFORMAT, "%s: changed while it was read", r->ts_path);
   if (rc != GD_OK) return rc;
-  gdi_impacts_finish(&ia);
+  gdi_impacts_finish(&sp.ia);
   if (r->fatigue_rc == GD_OK)
     gd_fatigue_finish(fat);
   else
@@ -487,7 +521,7 @@ static int poincare_window(analyze_run *r, gd_analysis *out, gd_error *err) {
   size_t p0 = poincare_first(r);
   r->p0 = p0;
   r->np = r->ps.n - p0;
-  r->pobs = r->ps.col[r->ic_obs] + p0;
+  r->pobs = r->np ? r->ps.col[r->ic_obs] + p0 : NULL;
   if (r->np == 0 && out->partial) {
     int rc = interpolated_strobes(r, err);
     if (rc != GD_OK) return rc;
@@ -536,13 +570,9 @@ static int write_analysis_json(const char *outdir, const gd_analysis *out, gd_er
   int rc = gdi_path_join(path, sizeof path, outdir, "analysis.json", err);
   if (rc != GD_OK) return rc;
   char *buf = NULL;
-  size_t len = 0;
-  FILE *mem = open_memstream(&buf, &len);
-  if (!mem) GD_FAIL(err, GD_ENOMEM, "analyze: out of memory for the JSON text");
-  rc = gd_analysis_write_json(out, mem, err);
-  fclose(mem);
-  if (rc == GD_OK) rc = gdi_fs_write_atomic(path, buf, len, err);
-  free(buf);
+  rc = gd_analysis_json(out, &buf, err);
+  if (rc == GD_OK) rc = gdi_fs_write_atomic(path, buf, strlen(buf), err);
+  gd_free(buf);
   return rc;
 }
 
@@ -563,7 +593,7 @@ static int analyze_window(analyze_run *r, gd_analysis *out, gd_error *err) {
   if ((rc = fatigue(r, err)) != GD_OK) return rc;
   if (r->o.lyapunov) lyapunov(r, out, err);
   regime(r, out, err);
-  if (r->o.write_json) return write_analysis_json(r->outdir, out, err);
+  if (r->outdir && r->o.write_json) return write_analysis_json(r->outdir, out, err);
   return GD_OK;
 }
 
@@ -574,6 +604,57 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   int rc = analyze_setup(opts, &r, out, err);
   if (rc == GD_OK) rc = load_outdir(&r, err);
   if (rc == GD_OK) rc = analyze_window(&r, out, err);
+  analyze_run_free(&r);
+  return rc;
+}
+
+/* the columns of the series in memory that the analysis reads: present, one length */
+static int check_series(const analyze_run *r, const gd_series *ts, const gd_series *pc,
+                        gd_error *err) {
+  const int ts_use[7] = {r->ic_t, r->ic_obs, r->ic_p, r->ic_th, r->ic_T1, r->ic_F, r->ic_w1};
+  for (int k = 0; k < 7; k++)
+    if (ts->n > 0 && !ts->col[ts_use[k]])
+      GD_FAIL(err, GD_EINVAL, "gd_analyze_series: the time series has no column %s (needed: "
+              "t, p, thx1, T1, mesh_force, dthx1 and the observable %s)",
+              gd_column_name(ts_use[k]), r->o.observable);
+  const int pc_use[2] = {r->ic_t, r->ic_obs};
+  for (int k = 0; k < 2; k++)
+    if (pc->n > 0 && !pc->col[pc_use[k]])
+      GD_FAIL(err, GD_EINVAL, "gd_analyze_series: the Poincare samples have no column %s "
+              "(needed: t and the observable %s)", gd_column_name(pc_use[k]), r->o.observable);
+  return GD_OK;
+}
+
+/* the run's status of gd_analyze_series: one that summary.json can hold, or none */
+static int check_run_status(const char *run_status, gd_error *err) {
+  static const char *const known[] = {"", "complete", "interrupted", "diverged"};
+  for (size_t i = 0; i < sizeof known / sizeof known[0]; i++)
+    if (strcmp(run_status, known[i]) == 0) return GD_OK;
+  GD_FAIL(err, GD_EINVAL, "gd_analyze_series: run_status '%s': expected complete, "
+          "interrupted, diverged, or \"\" (NULL) when unknown", run_status);
+}
+
+int gd_analyze_series(const gd_case *c, const gd_series *ts, const gd_series *pc,
+                      const char *run_status, const gd_analyze_opts *opts, gd_analysis *out,
+                      gd_error *err) {
+  if (!c || !ts || !pc || !out)
+    GD_FAIL(err, GD_EINVAL, "gd_analyze_series: NULL case, time series, Poincare samples or "
+            "result");
+  if (!run_status) run_status = "";
+  analyze_run r = {.outdir = NULL, .mts = ts, .mps = pc};
+  int rc = analyze_setup(opts, &r, out, err);
+  if (rc == GD_OK) rc = check_run_status(run_status, err);
+  if (rc == GD_OK) rc = check_series(&r, ts, pc, err);
+  if (rc == GD_OK) {
+    r.c = *c;
+    snprintf(r.run_status, sizeof r.run_status, "%s", run_status);
+    r.t_stop = GD_NAN;
+    r.strobe = gd_case_strobe(&r.c);
+    snprintf(r.ts_path, sizeof r.ts_path, "the time series");
+    r.ts = *ts;
+    r.ps = *pc;
+    rc = analyze_window(&r, out, err);
+  }
   analyze_run_free(&r);
   return rc;
 }
@@ -696,8 +777,9 @@ static void spectra_json(cJSON *root, const gd_analysis *a) {
   cJSON_AddItemToObject(os, "peaks", peaks_json(a->order_peaks, a->n_order_peaks, "order"));
 }
 
-int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
-  if (!a || !out) GD_FAIL(err, GD_EINVAL, "analysis json: nothing to write");
+int gd_analysis_json(const gd_analysis *a, char **json, gd_error *err) {
+  if (json) *json = NULL;
+  if (!a || !json) GD_FAIL(err, GD_EINVAL, "analysis json: nothing to write");
   cJSON *root = cJSON_CreateObject();
   if (!root) GD_FAIL(err, GD_ENOMEM, "analysis json: out of memory");
   cJSON_AddStringToObject(root, "regime", a->regime);
@@ -713,12 +795,16 @@ int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
   spectra_json(root, a);
   cJSON *fat = gdi_fatigue_json(&a->fatigue);
   if (fat) cJSON_AddItemToObject(root, "fatigue", fat);
+  return gdi_json_text(root, json, "analysis json", err);
+}
 
-  char *text = cJSON_Print(root);
-  cJSON_Delete(root);
-  if (!text) GD_FAIL(err, GD_ENOMEM, "analysis json: out of memory");
-  int ok = fputs(text, out) >= 0 && fputc('\n', out) != EOF;
-  cJSON_free(text);
+int gd_analysis_write_json(const gd_analysis *a, FILE *out, gd_error *err) {
+  if (!a || !out) GD_FAIL(err, GD_EINVAL, "analysis json: nothing to write");
+  char *text = NULL;
+  int rc = gd_analysis_json(a, &text, err);
+  if (rc != GD_OK) return rc;
+  int ok = fputs(text, out) >= 0;
+  gd_free(text);
   if (!ok) GD_FAIL(err, GD_EIO, "analysis json: write failed");
   return GD_OK;
 }

@@ -10,6 +10,8 @@
 #include <string.h>
 
 #include "case_schema.h"
+#include "geardyn/gd_json.h"
+#include "json_text.h"
 
 /* the YAML text of one key's value */
 static void value_text(const gd_case *c, const gdi_keydef *k, char *buf, size_t n) {
@@ -97,10 +99,11 @@ int gd_case_write_yaml(const gd_case *c, FILE *out, gd_error *err) {
   return GD_OK;
 }
 
-int gd_case_write_json(const gd_case *c, FILE *out, gd_error *err) {
-  if (!c || !out) GD_FAIL(err, GD_EINVAL, "gd_case_write_json: NULL argument");
+int gd_case_json(const gd_case *c, char **json, gd_error *err) {
+  if (json) *json = NULL;
+  if (!c || !json) GD_FAIL(err, GD_EINVAL, "gd_case_json: NULL argument");
   const char *preset = gd_preset_name(c->preset);
-  if (!preset) GD_FAIL(err, GD_EINVAL, "gd_case_write_json: unknown preset %d", (int)c->preset);
+  if (!preset) GD_FAIL(err, GD_EINVAL, "gd_case_json: unknown preset %d", (int)c->preset);
   cJSON *root = cJSON_CreateObject();
   cJSON *sec = NULL;
   const char *prev = "";
@@ -149,12 +152,20 @@ int gd_case_write_json(const gd_case *c, FILE *out, gd_error *err) {
     }
     ok = item != NULL;
   }
-  char *text = ok ? cJSON_Print(root) : NULL;
-  cJSON_Delete(root);
-  if (!text) GD_FAIL(err, GD_ENOMEM, "cannot build the case JSON: out of memory");
+  if (!ok) {
+    cJSON_Delete(root);
+    root = NULL;
+  }
+  return gdi_json_text(root, json, "cannot build the case JSON", err);
+}
+
+int gd_case_write_json(const gd_case *c, FILE *out, gd_error *err) {
+  if (!c || !out) GD_FAIL(err, GD_EINVAL, "gd_case_write_json: NULL argument");
+  char *text = NULL;
+  int rc = gd_case_json(c, &text, err);
+  if (rc != GD_OK) return rc;
   fputs(text, out);
-  fputc('\n', out);
-  cJSON_free(text);
+  gd_free(text);
   if (ferror(out)) GD_FAIL(err, GD_EIO, "cannot write the case: %s", strerror(errno));
   return GD_OK;
 }
