@@ -88,6 +88,11 @@ int cli_case_command(const char *command, int argc, char **argv, const cli_opt *
 /* SIGINT and SIGTERM only raise the returned flag from now on (a run stops at its next
    step with valid outputs) */
 volatile sig_atomic_t *cli_catch_stop_signals(void);
+/* the number of the library's JSON object o by key, or NaN where it is null or missing (a
+   value JSON cannot hold, an eigenvalue not found) */
+struct cJSON;
+double cli_json_number(const struct cJSON *o, const char *key);
+
 /* the flag cli_catch_stop_signals's handlers set (0 until a handler is installed and a
    signal comes), for a library call that starts catching them midway */
 volatile sig_atomic_t *cli_stop_flag(void);

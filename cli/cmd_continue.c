@@ -143,19 +143,14 @@ static int check_args(const cont_args *a, double *from, double *to, double *step
   return cli_orbit_periods("continue", a->periods, periods);
 }
 
-static double num(const cJSON *o, const char *key) {
-  const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-  return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
-}
-
 /* the labelled points of branch.json's array key */
 static void print_labels(const char *what, const cJSON *j, const char *key) {
   const cJSON *arr = cJSON_GetObjectItemCaseSensitive(j, key), *e;
   printf("%-17s%d", what, cJSON_GetArraySize(arr));
   int i = 0;
   cJSON_ArrayForEach(e, arr) {
-    printf("%s%.9g (dynamic factor %.4f)", i++ ? ", " : ": at ", num(e, "param"),
-           num(e, "dynamic_factor"));
+    printf("%s%.9g (dynamic factor %.4f)", i++ ? ", " : ": at ", cli_json_number(e, "param"),
+           cli_json_number(e, "dynamic_factor"));
   }
   putchar('\n');
 }
@@ -163,7 +158,8 @@ static void print_labels(const char *what, const cJSON *j, const char *key) {
 /* the summary of branch.json's object j */
 static void print_summary(const cont_args *a, const cJSON *j) {
   const cJSON *st = cJSON_GetObjectItemCaseSensitive(j, "status");
-  int points = (int)num(j, "points"), stable = (int)num(j, "stable_points");
+  int points = (int)cli_json_number(j, "points");
+  int stable = (int)cli_json_number(j, "stable_points");
   printf("branch           %s from %s to %s: %s\n", a->param, a->from, a->to,
          cJSON_IsString(st) ? st->valuestring : "");
   printf("points           %d (%d stable, %d unstable)\n", points, stable, points - stable);
@@ -172,9 +168,10 @@ static void print_summary(const cont_args *a, const cJSON *j) {
   print_labels("neimark-sacker", j, "neimark_sacker");
   print_labels("grazings", j, "grazings");
   printf("newton           %lld corrector iterations of the points; %lld flows with the "
-         "sensitivity, %lld without\n", (long long)num(j, "newton_iterations"),
-         (long long)num(j, "flows_with_sensitivity"), (long long)num(j, "flows"));
-  printf("wall time        %.3f s\n", num(j, "wall_time"));
+         "sensitivity, %lld without\n", (long long)cli_json_number(j, "newton_iterations"),
+         (long long)cli_json_number(j, "flows_with_sensitivity"),
+         (long long)cli_json_number(j, "flows"));
+  printf("wall time        %.3f s\n", cli_json_number(j, "wall_time"));
   printf("outputs          %s/{branch.csv,branch.json}\n", a->outdir);
 }
 

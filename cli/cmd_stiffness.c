@@ -94,12 +94,6 @@ static int check_output(const char *path) {
   return rc;
 }
 
-/* a number of the JSON object o by key (NaN where it is null or missing) */
-static double num(const cJSON *o, const char *key) {
-  const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
-  return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
-}
-
 /* the summary of gd_stiffness_json's object j, and a coarse view of the table of m */
 static void print_summary(const gd_case *c, const cJSON *j, const gd_mesh *m) {
   const cJSON *iso = cJSON_GetObjectItemCaseSensitive(j, "iso6336");
@@ -109,24 +103,30 @@ static void print_summary(const gd_case *c, const cJSON *j, const gd_mesh *m) {
          cJSON_GetObjectItemCaseSensitive(j, "model")->valuestring,
          cJSON_GetObjectItemCaseSensitive(j, "root_model")->valuestring,
          cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(j, "fillet_foundation")) ? "on" : "off",
-         (int)num(j, "slices"), (size_t)num(j, "positions"), num(j, "stiffness_scale"));
-  printf("  %-34s %14.6e N/m\n", "k_min", num(j, "k_min_n_per_m"));
-  printf("  %-34s %14.6e N/m\n", "k_mean", num(j, "k_mean_n_per_m"));
-  printf("  %-34s %14.6e N/m\n", "k_max", num(j, "k_max_n_per_m"));
-  printf("  %-34s %14.6f\n", "transverse contact ratio", num(j, "transverse_contact_ratio"));
-  printf("  %-34s %14.6f\n", "overlap ratio", num(j, "overlap_ratio"));
+         (int)cli_json_number(j, "slices"), (size_t)cli_json_number(j, "positions"),
+         cli_json_number(j, "stiffness_scale"));
+  printf("  %-34s %14.6e N/m\n", "k_min", cli_json_number(j, "k_min_n_per_m"));
+  printf("  %-34s %14.6e N/m\n", "k_mean", cli_json_number(j, "k_mean_n_per_m"));
+  printf("  %-34s %14.6e N/m\n", "k_max", cli_json_number(j, "k_max_n_per_m"));
+  printf("  %-34s %14.6f\n", "transverse contact ratio",
+         cli_json_number(j, "transverse_contact_ratio"));
+  printf("  %-34s %14.6f\n", "overlap ratio", cli_json_number(j, "overlap_ratio"));
   printf("  %-34s %14.4f / %.4f / %.4f mm\n", "contact line min / mean / max",
-         num(cl, "min_m") * 1e3, num(cl, "mean_m") * 1e3, num(cl, "max_m") * 1e3);
+         cli_json_number(cl, "min_m") * 1e3, cli_json_number(cl, "mean_m") * 1e3,
+         cli_json_number(cl, "max_m") * 1e3);
   printf("\n  ISO 6336-1 method B at %.4g N/mm (mean drive torque at the reference circle)\n",
-         num(iso, "tangential_load_per_width_n_per_mm"));
-  printf("  %-34s %14.5f N/(mm um)\n", "c'_th", num(iso, "c_prime_th_n_per_mm_um"));
-  printf("  %-34s %14.5f N/(mm um)\n", "c'", num(iso, "c_prime_n_per_mm_um"));
+         cli_json_number(iso, "tangential_load_per_width_n_per_mm"));
+  printf("  %-34s %14.5f N/(mm um)\n", "c'_th", cli_json_number(iso, "c_prime_th_n_per_mm_um"));
+  printf("  %-34s %14.5f N/(mm um)\n", "c'", cli_json_number(iso, "c_prime_n_per_mm_um"));
   printf("  %-34s %14.5f N/(mm um)  -> %.4e N/m\n", "c_gamma_alpha",
-         num(iso, "c_gamma_alpha_n_per_mm_um"), num(iso, "mean_mesh_stiffness_n_per_m"));
-  printf("  %-34s %14.5f N/(mm um)\n", "c_gamma_beta", num(iso, "c_gamma_beta_n_per_mm_um"));
+         cli_json_number(iso, "c_gamma_alpha_n_per_mm_um"),
+         cli_json_number(iso, "mean_mesh_stiffness_n_per_m"));
+  printf("  %-34s %14.5f N/(mm um)\n", "c_gamma_beta",
+         cli_json_number(iso, "c_gamma_beta_n_per_mm_um"));
   printf("  %-34s %14.5f N/(mm um)  -> %.4e N/m (factor %.4f)\n", "c_gamma_alpha, light load",
-         num(iso, "c_gamma_alpha_light_n_per_mm_um"),
-         num(iso, "mean_mesh_stiffness_light_n_per_m"), num(iso, "light_load_factor"));
+         cli_json_number(iso, "c_gamma_alpha_light_n_per_mm_um"),
+         cli_json_number(iso, "mean_mesh_stiffness_light_n_per_m"),
+         cli_json_number(iso, "light_load_factor"));
   /* a coarse view of the period: 16 rows */
   size_t n = gd_mesh_positions(m), every = n >= 16 ? n / 16 : 1;
   printf("\n  %12s %14s %6s %12s\n", "theta1[rad]", "k[N/m]", "pairs", "line[mm]");

@@ -2,7 +2,9 @@
 /* common.c: what every subcommand shares: messages, argument parsing, case loading, exit statuses, stop signals */
 #define _POSIX_C_SOURCE 200809L
 
+#include <cjson/cJSON.h>
 #include <ctype.h>
+#include <math.h>
 #include <signal.h>
 #include <stdatomic.h>
 #include <stdarg.h>
@@ -245,3 +247,8 @@ volatile sig_atomic_t *cli_catch_stop_signals(void) {
 }
 
 volatile sig_atomic_t *cli_stop_flag(void) { return &stop_flag; }
+
+double cli_json_number(const cJSON *o, const char *key) {
+  const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, key);
+  return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
+}
