@@ -258,7 +258,7 @@ int gd_continue_case_check(const gd_case *c, const char *key, double from, doubl
 }
 
 /* the gear pair's ops seen through a wrapper that counts the flows (with and without the
-   sensitivity) and gives the grazing function the gear pair's context */
+   sensitivity) and gives the grid hold and the grazing function the gear pair's context */
 typedef struct counted {
   gd_periodic_ops ops;
   gd_gear_orbit *g;
@@ -277,6 +277,11 @@ static int counted_flow(void *ctx, double lambda, const double *xe, double t0, d
   else w->flows++;
   return gd_gear_orbit_ops(w->g)->flow(gd_gear_orbit_ctx(w->g), lambda, xe, t0, t1, x0, x1, J,
                                        err);
+}
+
+static int counted_hold_grid(void *ctx, int on, double lambda, gd_error *err) {
+  counted *w = ctx;
+  return gd_gear_orbit_ops(w->g)->hold_grid(gd_gear_orbit_ctx(w->g), on, lambda, err);
 }
 
 static int counted_grazing(void *ctx, const gd_orbit *o, double *value, gd_error *err) {
@@ -519,6 +524,7 @@ static int run_branch(const gd_case *c, const gd_case *work, gd_gear_orbit *g, c
   cw.ops = *gd_gear_orbit_ops(g);
   cw.ops.period = counted_period;
   cw.ops.flow = counted_flow;
+  cw.ops.hold_grid = counted_hold_grid;
 
   const double t0 = now_s();
   gd_orbit start;
