@@ -158,7 +158,25 @@ void gdi_ste_at(const gd_case *c, double theta1, double dtheta1, double *e, doub
    it, the exact header and the two columns' names */
 typedef struct gdi_csv_pairs_spec {
   const char *name, *key, *header, *x, *y;
+  int arrays; /* the table came as arrays (gd_inputs): name is "mesh table (arrays)" or the
+                 like, and a place is "NAME, row i" (row i 0-based) instead of FILE:LINE */
 } gdi_csv_pairs_spec;
+
+/* a refusal of table sp at line `line` of its file (row i is line i + 2): "FILE:LINE: key:
+   what" (GD_EFORMAT), or for arrays "NAME, row LINE-2: key: what" (GD_EINVAL). The one
+   wording of the checks that the file and the arrays share */
+int gdi_table_fail(gd_error *err, const gdi_csv_pairs_spec *sp, size_t line, const char *what);
+
+/* the arrays x, y of n rows of table sp (sp->arrays set) copied into *x_out, *y_out
+   (malloc'd, the caller frees), each value finite: what gdi_csv_pairs_parse gives for a file
+   (its further checks are the caller's, through gdi_table_fail with line = row + 2 and, for
+   the number of rows, line = n + 1: the last row) */
+int gdi_table_arrays(const gdi_csv_pairs_spec *sp, const double *x, const double *y, size_t n,
+                     double **x_out, double **y_out, gd_error *err);
+
+/* the callbacks of model m (model.c; all NULL for gd_model_create) */
+void gdi_model_callbacks(const gd_model *m, gd_torque_fn *drive, void **drive_ctx,
+                         gd_torque_fn *load, void **load_ctx);
 
 /* the first two columns of a CSV table under sp->header as finite decimal numbers (rows after
    the header, blank lines only at the end): x, y and n (malloc'd, the caller frees), and the

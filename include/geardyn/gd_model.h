@@ -31,6 +31,45 @@ typedef struct gd_model gd_model;
 /// Build the model of case c (geometry, mesh table, matrices). Copies what it needs from c.
 /// Returns NULL on failure. Nullable: err.
 GD_API gd_model *gd_model_create(const gd_case *c, gd_error *err);
+
+struct gd_state; /* gd_sim.h */
+
+#ifndef GD_INPUTS_DEFINED
+#define GD_INPUTS_DEFINED
+/// A torque (N m) at time t (s) and state s, for gd_inputs: called once per sub-step with the
+/// state predicted at the sub-step's midpoint and held over it (the smooth laws' treatment,
+/// doc/theory.md §6.2; doc/api.md "Tables and torques from arrays or callbacks"). It must be
+/// a deterministic function of its arguments. A non-finite return stops the step with
+/// GD_ECALLBACK.
+typedef double (*gd_torque_fn)(void *ctx, double t, const struct gd_state *s);
+
+/// What a model takes from the caller instead of the case's files and laws (all optional;
+/// a zeroed struct is none of them). Arrays are copied at creation; callbacks and their
+/// contexts must outlive the model and every sim of it.
+typedef struct gd_inputs {
+  const double *mesh_theta, *mesh_k; size_t mesh_n;  ///< mesh.table's columns theta1[rad], k[N/m]; n = 0: none
+  const double *drive_t, *drive_T1;  size_t drive_n; ///< drive.table's columns t[s], T1[N m]; n = 0: none
+  gd_torque_fn drive; void *drive_ctx;               ///< T1 from a callback (nullable)
+  gd_torque_fn load;  void *load_ctx;                ///< T2 from a callback (nullable)
+} gd_inputs;
+#endif
+
+/// gd_model_create with inputs in (nullable: gd_model_create itself). Mesh arrays act as
+/// mesh.model: table with that table, drive arrays as drive.law: table (the model's case
+/// then says so, with the file key "(arrays)"); the drive callback replaces the drive law,
+/// the load callback the load law. GD_EINVAL for inconsistent inputs (a NULL array, arrays
+/// and a callback for T1), and the table readers' refusals for bad tables, naming
+/// "mesh table (arrays), row i" or "drive table (arrays), row i" (i 0-based) and the key.
+GD_API gd_model *gd_model_create_inputs(const gd_case *c, const gd_inputs *in, gd_error *err);
+
+/// The inputs that model m took from gd_inputs: a sum of these bits (0: all from its case).
+enum {
+  GD_INPUT_MESH_ARRAYS = 1,
+  GD_INPUT_DRIVE_ARRAYS = 2,
+  GD_INPUT_DRIVE_CALLBACK = 4,
+  GD_INPUT_LOAD_CALLBACK = 8
+};
+GD_API unsigned gd_model_input_sources(const gd_model *m);
 GD_API void gd_model_free(gd_model *m);
 GD_API const gd_case *gd_model_case(const gd_model *m);
 GD_API const gd_geometry *gd_model_geometry(const gd_model *m);
@@ -50,7 +89,8 @@ typedef struct gd_model_matrices {
 } gd_model_matrices;
 GD_API void gd_model_get_matrices(const gd_model *m, gd_model_matrices *out);
 
-/// Drive torque T1(t) of eq. (18), N m.
+/// Drive torque T1(t) of eq. (18) or of the drive table, N m. With a drive callback: the
+/// case's own law, which still sets the model's reference values (static mesh force, T2(0)).
 GD_API double gd_model_drive_torque(const gd_model *m, double t);
 
 /// One natural mode of the undamped, non-gyroscopic system at mean k_m.

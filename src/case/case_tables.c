@@ -136,6 +136,38 @@ int gdi_csv_pairs_parse(const char *text, size_t len, const gdi_csv_pairs_spec *
   return GD_OK;
 }
 
+int gdi_table_fail(gd_error *err, const gdi_csv_pairs_spec *sp, size_t line, const char *what) {
+  if (sp->arrays)
+    return gdi_fail(err, GD_EINVAL, "%s, row %zu: %s: %s", sp->name, line - 2, sp->key, what);
+  return pairs_fail(err, sp->name, line, sp->key, what);
+}
+
+int gdi_table_arrays(const gdi_csv_pairs_spec *sp, const double *x, const double *y, size_t n,
+                     double **x_out, double **y_out, gd_error *err) {
+  *x_out = *y_out = NULL;
+  if (!x || !y)
+    return gdi_fail(err, GD_EINVAL, "%s: %s: a NULL array for %zu rows", sp->name, sp->key, n);
+  if (n > ROWS_MAX)
+    return gdi_table_fail(err, sp, (size_t)ROWS_MAX + 2, "more than 1048576 rows");
+  char msg[256];
+  for (size_t i = 0; i < n; i++)
+    if (!isfinite(x[i]) || !isfinite(y[i])) {
+      snprintf(msg, sizeof msg, "%s = %g, %s = %g; %s and %s must be finite numbers", sp->x, x[i],
+               sp->y, y[i], sp->x, sp->y);
+      return gdi_table_fail(err, sp, i + 2, msg);
+    }
+  double *xs = malloc((n ? n : 1) * sizeof *xs), *ys = malloc((n ? n : 1) * sizeof *ys);
+  if (!xs || !ys) {
+    free(xs);
+    free(ys);
+    return gdi_fail(err, GD_ENOMEM, "%s: no memory for the table", sp->name);
+  }
+  memcpy(xs, x, n * sizeof *xs);
+  memcpy(ys, y, n * sizeof *ys);
+  *x_out = xs, *y_out = ys;
+  return GD_OK;
+}
+
 int gdi_case_file_read(const gd_case *c, const char *key, const char *file, char **buf_out,
                        size_t *len_out, char *path, size_t path_size, gd_error *err) {
   char where[GD_PATH_MAX + 64];

@@ -80,6 +80,8 @@ typedef struct sim_dyn {
   unsigned long long sched_pos;  /* next schedule entry */
   gd_sim_stats stats;
   hist_point last0, last1; /* ends of the last accepted sub-step */
+  double T1;               /* N m, a drive callback's torque, held over the sub-step being
+                              taken (smooth_begin) */
 } sim_dyn;
 
 #define ST_Q(st) ((st)->bq[(st)->ic])
@@ -151,7 +153,8 @@ typedef struct load_law {
 } load_law;
 
 /* the smooth load laws */
-enum smooth_law { SMOOTH_NONE = 0, SMOOTH_PI = 1, SMOOTH_QUADRATIC = 2 };
+enum smooth_law { SMOOTH_NONE = 0, SMOOTH_PI = 1, SMOOTH_QUADRATIC = 2,
+                  SMOOTH_CALLBACK = 3 /* torque callbacks (gd_inputs), then the law cb_law */ };
 
 /* how the drive torque T1 is formed (ctx_make) */
 enum drive_mode {
@@ -233,6 +236,14 @@ struct gd_sim {
     double v[GD_NDOF], a[GD_NDOF];
     mesh_eval me;
   } evc;
+  /* the torque callbacks of the model's gd_inputs (smooth_begin). A drive callback's torque
+     st.T1 is read by the step as the drive table of one row at t = +inf (cb_never): the
+     table's lookup gives its first value at every t, so the table law's code serves it */
+  gd_torque_fn cb_drive, cb_load;
+  void *cb_drive_ctx, *cb_load_ctx;
+  int cb_law;                      /* a smooth_law: the load's under callbacks without a load
+                                      callback (SMOOTH_NONE: relay, constant) */
+  double cb_never;                 /* +inf */
 };
 
 /* ---------------------------------------------------------------- phases and the k_m table */

@@ -39,6 +39,14 @@ void gdi_forces_init(gd_sim *s, const gd_case *c, const gd_geometry *g,
                   : c->drive.ripple_order > 0    ? DRIVE_ANGLE
                                                  : DRIVE_TIME;
   gdi_model_drive_table(s->m, &s->dtab_t, &s->dtab_T, &s->dtab_n);
+  gdi_model_callbacks(s->m, &s->cb_drive, &s->cb_drive_ctx, &s->cb_load, &s->cb_load_ctx);
+  if (s->cb_drive) {
+    s->drive_mode = DRIVE_TABLE;
+    s->cb_never = GD_INF;
+    s->dtab_t = &s->cb_never;
+    s->dtab_T = &s->st.T1;
+    s->dtab_n = 1;
+  }
   s->e_m = c->mesh.ste_mean;
   s->e_r = c->mesh.ste_amplitude;
   s->ord = (double)c->mesh.ste_order;
@@ -71,7 +79,13 @@ void gdi_forces_init(gd_sim *s, const gd_case *c, const gd_geometry *g,
   if (s->law.smooth == SMOOTH_QUADRATIC)
     s->law.kq = GD_IS_AUTO(c->load.k_quadratic) ? s->law.T0 / (s->w[1] * s->w[1])
                                                 : c->load.k_quadratic;
-  if (c->load.law != GD_LOAD_RELAY) {
+  /* callbacks: evaluated at each sub-step's start before the case's smooth law, if any; a
+     load callback is a smooth law that replaces the case's */
+  if (s->cb_drive || s->cb_load) {
+    s->cb_law = s->cb_load ? SMOOTH_NONE : s->law.smooth;
+    s->law.smooth = SMOOTH_CALLBACK;
+  }
+  if (c->load.law != GD_LOAD_RELAY || s->cb_load) {
     s->law.T_high = s->law.T_low;
     s->law.thr_up = DBL_MAX;
     s->law.thr_down = -DBL_MAX;

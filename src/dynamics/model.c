@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "gd_internal.h"
+#include "pem.h"
 
 struct gd_model {
   gd_case c;              /* private copy of the case */
@@ -15,6 +16,9 @@ struct gd_model {
   double *drive_t, *drive_T; /* owned drive.table (drive.law table), drive_n rows */
   size_t drive_n;
   double drive_mean;      /* N m, the table's time average over its span */
+  gd_inputs in;           /* the callbacks of gd_model_create_inputs (its arrays are copied
+                             above: the pointers here are NULL) */
+  unsigned sources;       /* GD_INPUT_* bits */
 };
 
 static const char *const dof_names[GD_NDOF] = {"y1", "z1", "x1", "thy1", "thz1", "thx1",
@@ -187,58 +191,131 @@ void gdi_rigid_speeds(const gd_case *c, double w[2]) {
   w[1] = -w[0] * (double)c->gear1.teeth / (double)c->gear2.teeth;
 }
 
-/* drive.table (drive.law table): at least two rows, times strictly increasing; its time
-   average by the trapezoids of the linear interpolation */
-static int drive_table_load(gd_model *m, gd_error *err) {
-  const gd_case *c = &m->c;
-  char path[2 * GD_PATH_MAX + 2];
-  char *buf;
-  size_t len, n, lines;
-  int rc = gdi_case_file_read(c, "drive.table", c->drive.table, &buf, &len, path, sizeof path, err);
-  if (rc) return rc;
-  const gdi_csv_pairs_spec sp = {path, "drive.table", "t[s],T1[N*m]", "t", "T1"};
-  rc = gdi_csv_pairs_parse(buf, len, &sp, &m->drive_t, &m->drive_T, &n, &lines, err);
-  free(buf);
-  if (rc) return rc;
-  m->drive_n = n;
-  if (n < 2)
-    GD_FAIL(err, GD_EFORMAT, "%s:%zu: drive.table: %zu row%s; at least 2 are needed (t[s],T1[N*m] "
-            "rows, interpolated linearly)", path, lines, n, n == 1 ? "" : "s");
+/* the checks of drive.table's rows in m (drive.law table; of a file, lines its lines read;
+   of arrays, n + 1): at least two rows, times strictly increasing; its time average by the
+   trapezoids of the linear interpolation */
+static int drive_table_check(gd_model *m, const gdi_csv_pairs_spec *sp, size_t lines,
+                             gd_error *err) {
+  const size_t n = m->drive_n;
+  char msg[256];
+  if (n < 2) {
+    snprintf(msg, sizeof msg, "%zu row%s; at least 2 are needed (t[s],T1[N*m] rows, "
+             "interpolated linearly)", n, n == 1 ? "" : "s");
+    return gdi_table_fail(err, sp, lines, msg);
+  }
   double area = 0.0;
   for (size_t i = 1; i < n; i++) {
-    if (!(m->drive_t[i] > m->drive_t[i - 1]))
-      GD_FAIL(err, GD_EFORMAT, "%s:%zu: drive.table: t = %.9g s %s the row before (t = %.9g s); "
-              "times must increase strictly", path, i + 2, m->drive_t[i],
-              m->drive_t[i] == m->drive_t[i - 1] ? "repeats" : "is before",
-              m->drive_t[i - 1]);
+    if (!(m->drive_t[i] > m->drive_t[i - 1])) {
+      snprintf(msg, sizeof msg, "t = %.9g s %s the row before (t = %.9g s); times must "
+               "increase strictly", m->drive_t[i],
+               m->drive_t[i] == m->drive_t[i - 1] ? "repeats" : "is before", m->drive_t[i - 1]);
+      return gdi_table_fail(err, sp, i + 2, msg);
+    }
     area += 0.5 * (m->drive_T[i] + m->drive_T[i - 1]) * (m->drive_t[i] - m->drive_t[i - 1]);
   }
   m->drive_mean = area / (m->drive_t[n - 1] - m->drive_t[0]);
   return GD_OK;
 }
 
+/* drive.table from the file it names */
+static int drive_table_load(gd_model *m, gd_error *err) {
+  const gd_case *c = &m->c;
+  char path[2 * GD_PATH_MAX + 2];
+  char *buf;
+  size_t len, lines;
+  int rc = gdi_case_file_read(c, "drive.table", c->drive.table, &buf, &len, path, sizeof path, err);
+  if (rc) return rc;
+  const gdi_csv_pairs_spec sp = {path, "drive.table", "t[s],T1[N*m]", "t", "T1", 0};
+  rc = gdi_csv_pairs_parse(buf, len, &sp, &m->drive_t, &m->drive_T, &m->drive_n, &lines, err);
+  free(buf);
+  return rc ? rc : drive_table_check(m, &sp, lines, err);
+}
+
+/* drive.table from the arrays of in */
+static int drive_table_arrays(gd_model *m, const gd_inputs *in, gd_error *err) {
+  const gdi_csv_pairs_spec sp = {"drive table (arrays)", "drive.table", "", "t", "T1", 1};
+  int rc = gdi_table_arrays(&sp, in->drive_t, in->drive_T1, in->drive_n, &m->drive_t,
+                            &m->drive_T, err);
+  if (rc) return rc;
+  m->drive_n = in->drive_n;
+  return drive_table_check(m, &sp, in->drive_n + 1, err);
+}
+
+/* the name the model's case gives a table that came as arrays (mesh.table, drive.table) */
+static const char ARRAYS_NAME[] = "(arrays)";
+
+/* the case as model m runs it: arrays make mesh.model and drive.law table, their file keys
+   ARRAYS_NAME; GD_EINVAL for inputs that contradict each other */
+static int inputs_apply(gd_case *c, const gd_inputs *in, unsigned *sources, gd_error *err) {
+  *sources = 0;
+  if (!in) return GD_OK;
+  if (in->mesh_n > 0) {
+    if (!in->mesh_theta || !in->mesh_k)
+      GD_FAIL(err, GD_EINVAL, "gd_inputs: mesh_n = %zu with a NULL mesh_theta or mesh_k "
+              "(mesh.table)", in->mesh_n);
+    c->mesh.model = GD_MESH_TABLE;
+    snprintf(c->mesh.table, sizeof c->mesh.table, "%s", ARRAYS_NAME);
+    *sources |= GD_INPUT_MESH_ARRAYS;
+  }
+  if (in->drive_n > 0) {
+    if (!in->drive_t || !in->drive_T1)
+      GD_FAIL(err, GD_EINVAL, "gd_inputs: drive_n = %zu with a NULL drive_t or drive_T1 "
+              "(drive.table)", in->drive_n);
+    if (in->drive)
+      GD_FAIL(err, GD_EINVAL, "gd_inputs: drive arrays (drive.table) and a drive callback both "
+              "give T1; give one of them");
+    c->drive.law = GD_DRIVE_TABLE;
+    snprintf(c->drive.table, sizeof c->drive.table, "%s", ARRAYS_NAME);
+    *sources |= GD_INPUT_DRIVE_ARRAYS;
+  }
+  if (in->drive) *sources |= GD_INPUT_DRIVE_CALLBACK;
+  if (in->load) *sources |= GD_INPUT_LOAD_CALLBACK;
+  return GD_OK;
+}
+
 gd_model *gd_model_create(const gd_case *c, gd_error *err) {
+  return gd_model_create_inputs(c, NULL, err);
+}
+
+gd_model *gd_model_create_inputs(const gd_case *c, const gd_inputs *in, gd_error *err) {
   if (!c) {
     gdi_fail(err, GD_EINVAL, "gd_model_create: case is NULL");
     return NULL;
   }
-  if (gd_case_validate(c, err) != GD_OK) return NULL;
+  gd_case cc = *c;
+  unsigned sources = 0;
+  if (inputs_apply(&cc, in, &sources, err) != GD_OK) return NULL;
+  if (gd_case_validate(&cc, err) != GD_OK) return NULL;
   gd_model *m = calloc(1, sizeof *m);
   if (!m) {
     gdi_fail(err, GD_ENOMEM, "gd_model_create: out of memory");
     return NULL;
   }
-  m->c = *c;
+  m->c = cc;
+  m->sources = sources;
+  if (in) {
+    m->in.drive = in->drive;
+    m->in.drive_ctx = in->drive_ctx;
+    m->in.load = in->load;
+    m->in.load_ctx = in->load_ctx;
+  }
   if (gd_geometry_compute(&m->c, &m->g, err) != GD_OK) {
     free(m);
     return NULL;
   }
-  m->mesh = gd_mesh_create(&m->c, &m->g, err);
+  if (sources & GD_INPUT_MESH_ARRAYS) {
+    const gdi_mesh_opts o = {GDI_MESH_S_NODES, in->mesh_theta, in->mesh_k, in->mesh_n};
+    m->mesh = gdi_mesh_create_opts(&m->c, &m->g, &o, err);
+  } else {
+    m->mesh = gd_mesh_create(&m->c, &m->g, err);
+  }
   if (!m->mesh) {
     free(m);
     return NULL;
   }
-  if (m->c.drive.law == GD_DRIVE_TABLE && drive_table_load(m, err) != GD_OK) {
+  if (m->c.drive.law == GD_DRIVE_TABLE &&
+      ((sources & GD_INPUT_DRIVE_ARRAYS) ? drive_table_arrays(m, in, err)
+                                         : drive_table_load(m, err)) != GD_OK) {
     gd_model_free(m);
     return NULL;
   }
@@ -277,6 +354,16 @@ void gd_model_free(gd_model *m) {
   free(m->drive_t);
   free(m->drive_T);
   free(m);
+}
+
+unsigned gd_model_input_sources(const gd_model *m) { return m ? m->sources : 0u; }
+
+void gdi_model_callbacks(const gd_model *m, gd_torque_fn *drive, void **drive_ctx,
+                         gd_torque_fn *load, void **load_ctx) {
+  *drive = m->in.drive;
+  *drive_ctx = m->in.drive_ctx;
+  *load = m->in.load;
+  *load_ctx = m->in.load_ctx;
 }
 
 const gd_case *gd_model_case(const gd_model *m) { return m ? &m->c : NULL; }

@@ -28,6 +28,8 @@ static void grid_trig_init(grid_trig *g, double freq, double dt) {
 
 /* ---------------------------------------------------------------- state bookkeeping */
 
+static int callbacks_initial(gd_sim *s, gd_error *err);
+
 /* the public state (absolute rates and derived columns) at (t, q, v, a) */
 static void make_state_me(const gd_sim *s, const mesh_eval *mp, double t, const double *q,
                           const double *v, const double *a, double T2, int contact, int load_high,
@@ -117,7 +119,10 @@ int gd_sim_reset(gd_sim *s, gd_error *err) {
   }
   forget_history(s);
   s->evc.valid = 0;
+  if (s->cb_drive) st->T1 = gd_model_drive_torque(s->m, 0.0);
   gdi_initial_state(s, st->T2, ST_Q(st), ST_V(st), ST_A(st), &st->contact);
+  int rc = callbacks_initial(s, err);
+  if (rc) return rc;
   fill_point(&s->hist[0], 0.0, ST_Q(st), ST_V(st), ST_A(st), st->T2);
   s->nh = 1;
   st->ends = ENDS_IN_HISTORY;
@@ -231,7 +236,10 @@ gd_sim *gd_sim_create(const gd_model *m, const gd_solver_opts *solver, gd_error 
   grid_trig_init(&s->drive, s->om, s->dt);
   grid_trig_init(&s->ste, s->ord * s->w[0], s->dt);
 
-  gd_sim_reset(s, err);
+  if (gd_sim_reset(s, err) != GD_OK) {
+    gd_sim_free(s);
+    return NULL;
+  }
   return s;
 }
 
@@ -444,17 +452,17 @@ static void slide_exit(gd_sim *s, double level) {
 }
 
 /* the smooth load laws (pi, quadratic; doc/theory.md §6.2): T2 of the sub-step of length h
-   from the current state, the law at the sub-step's midpoint with the driven speed
+   from the current state, the law `law` at the sub-step's midpoint with the driven speed
    predicted there from the start (v + h/2 a: second order, as Newmark's step), held over the
-   sub-step; it takes effect as the relay's switches do (jump_load). The pi law's error at
-   the midpoint and its anti-windup decision wait for the sub-step's commit (smooth_commit) */
-static void smooth_begin(gd_sim *s, double h) {
+   sub-step. The pi law's error at the midpoint and its anti-windup decision wait for the
+   sub-step's commit (smooth_commit) */
+static inline double smooth_torque(gd_sim *s, int law, double h) {
   sim_dyn *st = &s->st;
   const load_law *L = &s->law;
   const double speed =
       load_speed(s, ST_V(st)[GD_DOF_THX2] + 0.5 * h * ST_A(st)[GD_DOF_THX2]);
   double T2;
-  if (L->smooth == SMOOTH_QUADRATIC) {
+  if (law == SMOOTH_QUADRATIC) {
     T2 = L->kq * speed * speed;
   } else {
     const double e = speed - L->target;
@@ -471,7 +479,92 @@ static void smooth_begin(gd_sim *s, double h) {
     }
     st->pi_e = e;
   }
-  jump_load(s, T2);
+  return T2;
+}
+
+/* a jump of the drive torque at the current instant, as jump_load's of the load: only thx1's
+   a jumps, the predictor history with it */
+static void jump_drive(gd_sim *s, double T1) {
+  double da = (T1 - s->st.T1) / s->M[GD_DOF_THX1];
+  ST_A(&s->st)[GD_DOF_THX1] += da;
+  ST_APREV(&s->st)[GD_DOF_THX1] += da;
+  s->st.T1 = T1;
+}
+
+/* a torque callback's value T, finite, or GD_ECALLBACK naming it and the instant */
+static int callback_value(double T, const char *which, double t, gd_error *err) {
+  if (isfinite(T)) return GD_OK;
+  GD_FAIL(err, GD_ECALLBACK, "the %s torque callback returned %g at t = %.9g s; a torque must "
+          "be finite (N m)", which, T, t);
+}
+
+/* the public state at (t, q, v, a) with the contact side of its own mesh displacement: what a
+   torque callback is given */
+static void callback_state(const gd_sim *s, double t, const double *q, const double *v,
+                           const double *a, gd_state *o) {
+  mesh_eval me;
+  gdi_mesh_at(s, t, q, v, &me);
+  make_state_me(s, &me, t, q, v, a, s->st.T2, contact_state(s, me.p), s->st.load_high, o);
+}
+
+/* the torques of the sub-step of length h under callbacks (doc/theory.md §6.2): each
+   callback is called once, with the state predicted at the sub-step's midpoint from its start
+   (q + h/2 v + h^2/8 a, v + h/2 a, the start's a), and its torque is held over the sub-step,
+   taking effect as the smooth laws' does (the start's acceleration jumps); then the case's
+   smooth law, if any and no load callback replaces it. A non-finite torque changes nothing
+   and stops the step. A load schedule (gd_sim_set_load_schedule) prescribes T2 instead of
+   the load callback */
+static int callbacks_begin(gd_sim *s, double h, gd_error *err) {
+  sim_dyn *st = &s->st;
+  const double hh = 0.5 * h, tm = st->t + hh;
+  const double *q0 = ST_Q(st), *v0 = ST_V(st), *a0 = ST_A(st);
+  double q[GD_NDOF], v[GD_NDOF];
+  for (int i = 0; i < GD_NDOF; i++) {
+    q[i] = q0[i] + hh * (v0[i] + 0.5 * hh * a0[i]);
+    v[i] = v0[i] + hh * a0[i];
+  }
+  gd_state ps;
+  callback_state(s, tm, q, v, a0, &ps);
+  const int load_cb = s->cb_load && s->sch_n == 0;
+  double T1 = 0.0, T2 = 0.0;
+  int rc = GD_OK;
+  if (s->cb_drive) rc = callback_value(T1 = s->cb_drive(s->cb_drive_ctx, tm, &ps), "drive", tm, err);
+  if (!rc && load_cb) rc = callback_value(T2 = s->cb_load(s->cb_load_ctx, tm, &ps), "load", tm, err);
+  if (rc) {
+    publish(s);
+    return rc;
+  }
+  if (s->cb_drive) jump_drive(s, T1);
+  if (load_cb) jump_load(s, T2);
+  else if (s->cb_law) jump_load(s, smooth_torque(s, s->cb_law, h));
+  return GD_OK;
+}
+
+/* the torques evaluated at each sub-step's start (law.smooth set): the smooth load laws, their
+   torque taking effect as the relay's switches do (jump_load), or the callbacks */
+static int smooth_begin(gd_sim *s, double h, gd_error *err) {
+  if (s->law.smooth == SMOOTH_CALLBACK) return callbacks_begin(s, h, err);
+  jump_load(s, smooth_torque(s, s->law.smooth, h));
+  return GD_OK;
+}
+
+/* the callbacks at the initial state of a reset (t = 0, a from the case's torques): T1 and T2
+   there, and a again with them */
+static int callbacks_initial(gd_sim *s, gd_error *err) {
+  sim_dyn *st = &s->st;
+  if (!s->cb_drive && !s->cb_load) return GD_OK;
+  gd_state ps;
+  callback_state(s, st->t, ST_Q(st), ST_V(st), ST_A(st), &ps);
+  double T1 = st->T1, T2 = st->T2;
+  int rc = GD_OK;
+  if (s->cb_drive) rc = callback_value(T1 = s->cb_drive(s->cb_drive_ctx, st->t, &ps), "drive", st->t, err);
+  if (!rc && s->cb_load && s->sch_n == 0)
+    rc = callback_value(T2 = s->cb_load(s->cb_load_ctx, st->t, &ps), "load", st->t, err);
+  if (rc) return rc;
+  st->T1 = T1;
+  st->T2 = T2;
+  gdi_eom_accel(s, st->t, ST_Q(st), ST_V(st), st->T2, ST_A(st));
+  return GD_OK;
 }
 
 /* the schedule's next switch, at the current instant */
@@ -536,7 +629,7 @@ static int step_fast(gd_sim *s, long long n1, double target, int *rc, gd_error *
   const int in = free_buf(st);
   mesh_eval *const me = &s->out_me;
   const int slide = st->slide;
-  if (s->law.smooth) smooth_begin(s, target - st->t);
+  if (s->law.smooth && (*rc = smooth_begin(s, target - st->t, err)) != GD_OK) return 1;
   *rc = gdi_newmark(s, st->t, target, n1, ST_Q(st), ST_V(st), ST_A(st), ST_APREV(st),
                     extrapolate(s, target - st->t), st->T2, slide, st->bq[in], st->bv[in],
                     st->ba[in], me);
@@ -711,7 +804,8 @@ static __attribute__((noinline)) int step_general(gd_sim *s, long long n1, doubl
     /* trial step, written into the next history slot */
     hist_point *tp = next_slot(s);
     int rc = trial_rc;
-    if (trial != TRIAL_FROM_FAST && s->law.smooth) smooth_begin(s, t1 - st->t);
+    if (trial != TRIAL_FROM_FAST && s->law.smooth && (rc = smooth_begin(s, t1 - st->t, err)))
+      return rc;
     if (trial != TRIAL_FROM_FAST)
       rc = gdi_newmark(s, st->t, t1, t1 == target ? n1 : -1, ST_Q(st), ST_V(st), ST_A(st),
                        ST_APREV(st), extrapolate(s, t1 - st->t), st->T2, st->slide, tp->q,
@@ -808,7 +902,7 @@ int gdi_sim_set_speed(gd_sim *s, double speed_hz, gd_error *err) {
      thresholds on the driven speed (a constant law keeps its unreachable ones), the STE's
      phase table */
   s->law.sigma2 = s->w[1] < 0.0 ? -1.0 : 1.0;
-  if (c->load.law == GD_LOAD_RELAY) {
+  if (c->load.law == GD_LOAD_RELAY && !s->cb_load) {
     s->law.thr_up = c->load.speed_limit_ratio * fabs(s->w[1]);
     s->law.thr_down = (c->load.speed_limit_ratio - c->load.hysteresis_ratio) * fabs(s->w[1]);
   }

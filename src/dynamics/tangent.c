@@ -429,6 +429,12 @@ int gdi_tangent_advance(gd_sim *s, double t1, int m, double *S, const double *Rp
                         gd_error *err) {
   if (!s || !S || m < 1) GD_FAIL(err, GD_EINVAL, "gdi_tangent_advance: bad arguments");
   sim_dyn *st = &s->st;
+  /* the sensitivity differentiates the case's laws (dT1/dt of eq. 18, a constant T2); a
+     callback's derivatives are unknown */
+  if (s->cb_drive || s->cb_load)
+    GD_FAIL(err, GD_EINVAL, "the sensitivity (orbit, continue) needs the case's drive and load "
+            "laws; a model with a %s torque callback (gd_inputs) has none",
+            s->cb_drive ? "drive" : "load");
   if (s->b > 0.0 && s->mode != GD_TRANSITIONS_LOCATE)
     GD_FAIL(err, GD_ERANGE,
             "solver.transitions: the sensitivity through contact events needs them located "

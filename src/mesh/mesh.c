@@ -283,40 +283,43 @@ static int table_finish(gd_mesh *m, gd_error *err) {
 
 /* ------------------------------------------------------------------ CSV table */
 
-static int table_fail(gd_error *err, const char *name, size_t line, const char *what) {
-  return gdi_fail(err, GD_EFORMAT, "%s:%zu: mesh.table: %s", name, line, what);
-}
-
-int gdi_mesh_table_parse(const char *text, size_t len, const char *name, double period,
-                         double **theta_out, double **k_out, size_t *n_out, gd_error *err) {
-  *theta_out = *k_out = NULL;
-  *n_out = 0;
-  const gdi_csv_pairs_spec sp = {name, "mesh.table", "theta1[rad],k[N/m]", "theta1", "k"};
-  double *th, *kk;
-  size_t n, lines;
-  int rc = gdi_csv_pairs_parse(text, len, &sp, &th, &kk, &n, &lines, err);
-  if (rc) return rc;
+/* the checks of a mesh table beyond its numbers (of a file, lines its lines read; of arrays,
+   n + 1): every k > 0, at least 8 rows, theta1 on the uniform grid from 0 over one period */
+static int table_check(const gdi_csv_pairs_spec *sp, const double *th, const double *kk,
+                       size_t n, size_t lines, double period, gd_error *err) {
   char msg[256];
-  for (size_t i = 0; !rc && i < n; i++)
+  for (size_t i = 0; i < n; i++)
     if (!(kk[i] > 0)) {
       snprintf(msg, sizeof msg, "k = %g N/m; every stiffness must be > 0", kk[i]);
-      rc = table_fail(err, name, i + 2, msg);
+      return gdi_table_fail(err, sp, i + 2, msg);
     }
-  if (!rc && n < 8) {
+  if (n < 8) {
     snprintf(msg, sizeof msg, "%zu rows; at least 8 are needed", n);
-    rc = table_fail(err, name, lines, msg);
+    return gdi_table_fail(err, sp, lines, msg);
   }
   /* uniform grid from 0 over one period, last point before the period (periodic) */
-  for (size_t i = 0; !rc && i < n; i++) {
+  for (size_t i = 0; i < n; i++) {
     double want = period * (double)i / (double)n;
     if (fabs(th[i] - want) > 1e-9 * period) {
       snprintf(msg, sizeof msg,
                "theta1 = %.17g rad; the grid must be uniform from 0 over one mesh period "
                "2 pi/z1 = %.17g rad, i.e. %.17g here (last point < period)",
                th[i], period, want);
-      rc = table_fail(err, name, i + 2, msg);
+      return gdi_table_fail(err, sp, i + 2, msg);
     }
   }
+  return GD_OK;
+}
+
+int gdi_mesh_table_parse(const char *text, size_t len, const char *name, double period,
+                         double **theta_out, double **k_out, size_t *n_out, gd_error *err) {
+  *theta_out = *k_out = NULL;
+  *n_out = 0;
+  const gdi_csv_pairs_spec sp = {name, "mesh.table", "theta1[rad],k[N/m]", "theta1", "k", 0};
+  double *th, *kk;
+  size_t n, lines;
+  int rc = gdi_csv_pairs_parse(text, len, &sp, &th, &kk, &n, &lines, err);
+  if (!rc) rc = table_check(&sp, th, kk, n, lines, period, err);
   if (rc) {
     free(th);
     free(kk);
@@ -324,6 +327,19 @@ int gdi_mesh_table_parse(const char *text, size_t len, const char *name, double 
   }
   *theta_out = th, *k_out = kk, *n_out = n;
   return GD_OK;
+}
+
+int gdi_mesh_table_arrays(const double *theta, const double *k, size_t n, double period,
+                          double **theta_out, double **k_out, gd_error *err) {
+  const gdi_csv_pairs_spec sp = {"mesh table (arrays)", "mesh.table", "", "theta1", "k", 1};
+  int rc = gdi_table_arrays(&sp, theta, k, n, theta_out, k_out, err);
+  if (!rc) rc = table_check(&sp, *theta_out, *k_out, n, n + 1, period, err);
+  if (rc) {
+    free(*theta_out);
+    free(*k_out);
+    *theta_out = *k_out = NULL;
+  }
+  return rc;
 }
 
 /* read the table file named by c->mesh.table, relative to the case file's directory */
@@ -483,7 +499,14 @@ gd_mesh *gdi_mesh_create_opts(const gd_case *c, const gd_geometry *g, const gdi_
   } else if (c->mesh.model == GD_MESH_TABLE) {
     double *th, *kk;
     size_t n;
-    if (table_read(c, g->mesh_angle_period, &th, &kk, &n, err)) return NULL;
+    if (o && o->table_n > 0) {
+      n = o->table_n;
+      if (gdi_mesh_table_arrays(o->table_theta, o->table_k, n, g->mesh_angle_period, &th, &kk,
+                                err))
+        return NULL;
+    } else if (table_read(c, g->mesh_angle_period, &th, &kk, &n, err)) {
+      return NULL;
+    }
     m = mesh_alloc(n, g->mesh_angle_period, err);
     if (m) {
       slice_positions(m, &sl, NULL, scale);

@@ -101,6 +101,9 @@ extern const double gdi_pem_sainsot_range[4][2];
 typedef struct gdi_mesh_opts {
   int s_nodes;  /* nodes of the k'(s) spline along the path of contact; 0 = evaluate every
                    slice directly (slow reference path) */
+  /* model table from these arrays instead of the file mesh.table (table_n = 0: the file) */
+  const double *table_theta, *table_k;
+  size_t table_n;
 } gdi_mesh_opts;
 
 /* Default s_nodes of gd_mesh_create (doc/mesh-stiffness.md, "tabulation"). */
@@ -115,6 +118,11 @@ gd_mesh *gdi_mesh_create_opts(const gd_case *c, const gd_geometry *g, const gdi_
    *n values (caller frees). GD_EFORMAT with "NAME:LINE: mesh.table: ..." otherwise. */
 int gdi_mesh_table_parse(const char *text, size_t len, const char *name, double period,
                          double **theta, double **k, size_t *n, gd_error *err);
+
+/* the same table from arrays of n rows (copied into *theta, *k, malloc'ed): the same checks,
+   GD_EINVAL with "mesh table (arrays), row i: mesh.table: ..." (i 0-based) */
+int gdi_mesh_table_arrays(const double *theta, const double *k, size_t n, double period,
+                          double **theta_out, double **k_out, gd_error *err);
 
 /* Per-unit-width pair stiffness k'(s) (N/m^2) of the case's teeth at LOA coordinate s,
    computed directly; components (per unit width compliances, both teeth) when nonnull. */

@@ -18,9 +18,10 @@
 
 /* ---- checkpoint file ---- */
 
-enum { CKPT_VERSION = 5 }; /* 2: the shared accumulator of run_stats.h; 3: its sliding-mode
+enum { CKPT_VERSION = 6 }; /* 2: the shared accumulator of run_stats.h; 3: its sliding-mode
                               counters; 4: its angle-strobe count and span; 5: its fatigue
-                              load spectra, and the sim's pi-law state */
+                              load spectra, and the sim's pi-law state; 6: the sim's held
+                              drive-callback torque */
 
 typedef struct ckpt {
   char magic[8];                    /* "GDCKPT\0\0" */

@@ -24,7 +24,7 @@ static gd_mesh *build(const gd_case *c, gd_geometry *g, int s_nodes) {
     fprintf(stderr, "geometry: %s\n", err.msg);
     return NULL;
   }
-  gdi_mesh_opts o = {s_nodes};
+  gdi_mesh_opts o = {.s_nodes = s_nodes};
   gd_mesh *m = gdi_mesh_create_opts(c, g, s_nodes < 0 ? NULL : &o, &err);
   if (!m) fprintf(stderr, "mesh: %s\n", err.msg);
   return m;
