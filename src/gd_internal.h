@@ -162,6 +162,9 @@ typedef struct gdi_csv_pairs_spec {
                  like, and a place is "NAME, row i" (row i 0-based) instead of FILE:LINE */
 } gdi_csv_pairs_spec;
 
+/* the file key (mesh.table, drive.table) of a table that came as arrays, in the model's case */
+#define GDI_ARRAYS_NAME "(arrays)"
+
 /* a refusal of table sp at line `line` of its file (row i is line i + 2): "FILE:LINE: key:
    what" (GD_EFORMAT), or for arrays "NAME, row LINE-2: key: what" (GD_EINVAL). The one
    wording of the checks that the file and the arrays share */

@@ -47,8 +47,10 @@ typedef double (*gd_torque_fn)(void *ctx, double t, const struct gd_state *s);
 /// a zeroed struct is none of them). Arrays are copied at creation; callbacks and their
 /// contexts must outlive the model and every sim of it.
 typedef struct gd_inputs {
-  const double *mesh_theta, *mesh_k; size_t mesh_n;  ///< mesh.table's columns theta1[rad], k[N/m]; n = 0: none
-  const double *drive_t, *drive_T1;  size_t drive_n; ///< drive.table's columns t[s], T1[N m]; n = 0: none
+  /// mesh.table's columns theta1[rad], k[N/m]; mesh_n = 0: none
+  const double *mesh_theta, *mesh_k; size_t mesh_n;
+  /// drive.table's columns t[s], T1[N m]; drive_n = 0: none
+  const double *drive_t, *drive_T1;  size_t drive_n;
   gd_torque_fn drive; void *drive_ctx;               ///< T1 from a callback (nullable)
   gd_torque_fn load;  void *load_ctx;                ///< T2 from a callback (nullable)
 } gd_inputs;

@@ -181,6 +181,10 @@ int gdi_case_file_read(const gd_case *c, const char *key, const char *file, char
   else
     snprintf(path, path_size, "%s", file);
   FILE *f = fopen(path, "rb");
+  if (!f && strcmp(file, GDI_ARRAYS_NAME) == 0)
+    GD_FAIL(err, GD_EINVAL, "%s: %s stands for a table that was given as arrays "
+            "(gd_model_create_inputs); a case read for its files needs the table as a file",
+            gd_case_where(c, key, where, sizeof where), file);
   if (!f)
     GD_FAIL(err, GD_EIO, "%s: cannot open %s: %s", gd_case_where(c, key, where, sizeof where), path,
             strerror(errno));

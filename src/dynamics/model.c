@@ -241,11 +241,8 @@ static int drive_table_arrays(gd_model *m, const gd_inputs *in, gd_error *err) {
   return drive_table_check(m, &sp, in->drive_n + 1, err);
 }
 
-/* the name the model's case gives a table that came as arrays (mesh.table, drive.table) */
-static const char ARRAYS_NAME[] = "(arrays)";
-
 /* the case as model m runs it: arrays make mesh.model and drive.law table, their file keys
-   ARRAYS_NAME; GD_EINVAL for inputs that contradict each other */
+   GDI_ARRAYS_NAME; GD_EINVAL for inputs that contradict each other */
 static int inputs_apply(gd_case *c, const gd_inputs *in, unsigned *sources, gd_error *err) {
   *sources = 0;
   if (!in) return GD_OK;
@@ -254,7 +251,7 @@ static int inputs_apply(gd_case *c, const gd_inputs *in, unsigned *sources, gd_e
       GD_FAIL(err, GD_EINVAL, "gd_inputs: mesh_n = %zu with a NULL mesh_theta or mesh_k "
               "(mesh.table)", in->mesh_n);
     c->mesh.model = GD_MESH_TABLE;
-    snprintf(c->mesh.table, sizeof c->mesh.table, "%s", ARRAYS_NAME);
+    snprintf(c->mesh.table, sizeof c->mesh.table, "%s", GDI_ARRAYS_NAME);
     *sources |= GD_INPUT_MESH_ARRAYS;
   }
   if (in->drive_n > 0) {
@@ -265,7 +262,7 @@ static int inputs_apply(gd_case *c, const gd_inputs *in, unsigned *sources, gd_e
       GD_FAIL(err, GD_EINVAL, "gd_inputs: drive arrays (drive.table) and a drive callback both "
               "give T1; give one of them");
     c->drive.law = GD_DRIVE_TABLE;
-    snprintf(c->drive.table, sizeof c->drive.table, "%s", ARRAYS_NAME);
+    snprintf(c->drive.table, sizeof c->drive.table, "%s", GDI_ARRAYS_NAME);
     *sources |= GD_INPUT_DRIVE_ARRAYS;
   }
   if (in->drive) *sources |= GD_INPUT_DRIVE_CALLBACK;

@@ -498,6 +498,17 @@ static int callback_value(double T, const char *which, double t, gd_error *err) 
           "be finite (N m)", which, T, t);
 }
 
+/* the callbacks' torques at t for the state ps: T1 from the drive callback (if any) and, when
+   load is set, T2 from the load callback, each finite, or GD_ECALLBACK */
+static int callbacks_call(const gd_sim *s, double t, const gd_state *ps, int load, double *T1,
+                          double *T2, gd_error *err) {
+  int rc = GD_OK;
+  if (s->cb_drive)
+    rc = callback_value(*T1 = s->cb_drive(s->cb_drive_ctx, t, ps), "drive", t, err);
+  if (!rc && load) rc = callback_value(*T2 = s->cb_load(s->cb_load_ctx, t, ps), "load", t, err);
+  return rc;
+}
+
 /* the public state at (t, q, v, a) with the contact side of its own mesh displacement: what a
    torque callback is given */
 static void callback_state(const gd_sim *s, double t, const double *q, const double *v,
@@ -527,9 +538,7 @@ static int callbacks_begin(gd_sim *s, double h, gd_error *err) {
   callback_state(s, tm, q, v, a0, &ps);
   const int load_cb = s->cb_load && s->sch_n == 0;
   double T1 = 0.0, T2 = 0.0;
-  int rc = GD_OK;
-  if (s->cb_drive) rc = callback_value(T1 = s->cb_drive(s->cb_drive_ctx, tm, &ps), "drive", tm, err);
-  if (!rc && load_cb) rc = callback_value(T2 = s->cb_load(s->cb_load_ctx, tm, &ps), "load", tm, err);
+  int rc = callbacks_call(s, tm, &ps, load_cb, &T1, &T2, err);
   if (rc) {
     publish(s);
     return rc;
@@ -556,10 +565,7 @@ static int callbacks_initial(gd_sim *s, gd_error *err) {
   gd_state ps;
   callback_state(s, st->t, ST_Q(st), ST_V(st), ST_A(st), &ps);
   double T1 = st->T1, T2 = st->T2;
-  int rc = GD_OK;
-  if (s->cb_drive) rc = callback_value(T1 = s->cb_drive(s->cb_drive_ctx, st->t, &ps), "drive", st->t, err);
-  if (!rc && s->cb_load && s->sch_n == 0)
-    rc = callback_value(T2 = s->cb_load(s->cb_load_ctx, st->t, &ps), "load", st->t, err);
+  int rc = callbacks_call(s, st->t, &ps, s->cb_load && s->sch_n == 0, &T1, &T2, err);
   if (rc) return rc;
   st->T1 = T1;
   st->T2 = T2;

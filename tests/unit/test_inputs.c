@@ -124,6 +124,13 @@ static void test_mesh_arrays(const char *dir) {
       GD_CHECK_EQ_INT(gd_model_input_sources(mf), 0);
       GD_CHECK_EQ_INT(gd_model_case(ma)->mesh.model, GD_MESH_TABLE);
       GD_CHECK(strcmp(gd_model_case(ma)->mesh.table, "(arrays)") == 0);
+      /* that case read for its files again: refused, naming the key */
+      gd_error e2 = {0};
+      gd_model *again = gd_model_create(gd_model_case(ma), &e2);
+      GD_CHECK(again == NULL);
+      gd_model_free(again);
+      GD_CHECK_EQ_INT(e2.code, GD_EINVAL);
+      GD_CHECK(strstr(e2.msg, "mesh.table") && strstr(e2.msg, "given as arrays"));
     }
     gd_model_free(mf);
     gd_model_free(ma);
