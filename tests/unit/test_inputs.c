@@ -228,25 +228,31 @@ static void test_constant_callbacks(void) {
     gd_model_free(mc);
     gd_model_free(ml);
   }
-  const char *law_sets[] = {"drive.floating_torque=0"};
-  gd_case cl;
-  make_case(&cl, law_sets, 1);
-  gd_error err = {0};
-  gd_model *ml = gd_model_create(&cl, &err);
-  torque_ctx tc = {.T = cl.drive.mean_torque, .t_nan = GD_INF};
-  gd_inputs in = {0};
-  in.drive = constant_torque, in.drive_ctx = &tc;
-  gd_model *mc = gd_model_create_inputs(&cl, &in, &err);
-  GD_CHECK(ml && mc);
-  if (ml && mc) {
-    const int d = runs_differ(ml, mc);
-    printf("drive callback T1 = %.6g N m: differs from drive.law ripple (T_f = 0) at %d of %d "
-           "states\n", tc.T, d, STEPS + 1);
-    GD_CHECK_EQ_INT(d, 0);
-    GD_CHECK_EQ_INT(tc.bad_state, 0);
+  /* the drive callback under the relay and under the pi law (which the callbacks' sub-step
+     start then evaluates after them) */
+  static const char *const load_sets[] = {"load.law=relay", "load.law=pi"};
+  for (int l = 0; l < 2; l++) {
+    const char *law_sets[] = {"drive.floating_torque=0", load_sets[l]};
+    gd_case cl;
+    make_case(&cl, law_sets, 2);
+    gd_error err = {0};
+    gd_model *ml = gd_model_create(&cl, &err);
+    torque_ctx tc = {.T = cl.drive.mean_torque, .t_nan = GD_INF};
+    gd_inputs in = {0};
+    in.drive = constant_torque, in.drive_ctx = &tc;
+    gd_model *mc = gd_model_create_inputs(&cl, &in, &err);
+    GD_CHECK(ml && mc);
+    if (ml && mc) {
+      const int d = runs_differ(ml, mc);
+      printf("drive callback T1 = %.6g N m (%s): differs from drive.law ripple (T_f = 0) at %d "
+             "of %d states\n", tc.T, load_sets[l], d, STEPS + 1);
+      GD_CHECK_EQ_INT(d, 0);
+      GD_CHECK_EQ_INT(tc.bad_state, 0);
+      GD_CHECK_EQ_INT(gd_model_input_sources(mc), GD_INPUT_DRIVE_CALLBACK);
+    }
+    gd_model_free(mc);
+    gd_model_free(ml);
   }
-  gd_model_free(mc);
-  gd_model_free(ml);
 }
 
 /* max over a run of |x - y| for the mesh displacement p of three runs: the law's (a), the
