@@ -172,6 +172,8 @@ typedef struct torque_ctx {
   double T, Tm, Tf, om, t_nan;
   unsigned long calls;
   int bad_state; /* a state whose t is not the callback's t, or not finite */
+  double dt;     /* s, > 0: count the calls after t = 0 off the steps' midpoints (n + 1/2) dt */
+  int off_mid;
 } torque_ctx;
 
 static int state_ok(double t, const gd_state *s) {
@@ -184,6 +186,10 @@ static double constant_torque(void *ctx, double t, const gd_state *s) {
   torque_ctx *c = ctx;
   c->calls++;
   c->bad_state += !state_ok(t, s);
+  if (c->dt > 0.0 && t > 0.0) {
+    const double k = t / c->dt - 0.5;
+    c->off_mid += !(fabs(k - round(k)) < 1e-6);
+  }
   return t >= c->t_nan ? GD_NAN : c->T;
 }
 
@@ -211,7 +217,9 @@ static void test_constant_callbacks(void) {
     if (!ml) return;
     gd_model_matrices mat;
     gd_model_get_matrices(ml, &mat);
-    torque_ctx tc = {.T = mat.load_torque0, .t_nan = GD_INF};
+    /* without backlash every step is one sub-step: the calls are at t = 0 (the reset) and
+       at each step's midpoint */
+    torque_ctx tc = {.T = mat.load_torque0, .t_nan = GD_INF, .dt = b ? 0.0 : cc.solver.dt};
     gd_inputs in = {0};
     in.load = constant_torque, in.load_ctx = &tc;
     gd_model *mc = gd_model_create_inputs(&cc, &in, &err);
@@ -223,6 +231,8 @@ static void test_constant_callbacks(void) {
       GD_CHECK_EQ_INT(d, 0);
       GD_CHECK(tc.calls >= STEPS);
       GD_CHECK_EQ_INT(tc.bad_state, 0);
+      GD_CHECK_EQ_INT(tc.off_mid, 0);
+      if (!b) GD_CHECK_EQ_INT(tc.calls, STEPS + 1); /* the reset, then one a step */
       GD_CHECK_EQ_INT(gd_model_input_sources(mc), GD_INPUT_LOAD_CALLBACK);
     }
     gd_model_free(mc);
