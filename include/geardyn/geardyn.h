@@ -17,5 +17,6 @@
 #include "gd_summary.h"
 #include "gd_sweep_table.h"
 #include "gd_orbit.h"
+#include "gd_embed.h"
 
 #endif

@@ -263,19 +263,44 @@ static bool add_field(cJSON *root, const field *f, const gd_case *c, const gd_su
   return false;
 }
 
-int gdi_summary_write(const char *path, const gd_case *c, const gd_summary *s, gd_error *err) {
+/* the text of summary.json, what for the messages */
+static int summary_text(const char *what, const gd_case *c, const gd_summary *s, char **text,
+                        size_t *len, gd_error *err) {
+  *text = NULL;
   cJSON *root = cJSON_CreateObject();
   bool ok = root != NULL;
   for (size_t i = 0; ok && i < NFIELDS; i++) {
     if ((fields[i].flags & F_STOPPED) && !s->message[0]) continue;
     ok = add_field(root, &fields[i], c, s);
   }
-  char *text = ok ? cJSON_Print(root) : NULL;
+  char *t = ok ? cJSON_Print(root) : NULL;
   cJSON_Delete(root);
-  if (!text) GD_FAIL(err, GD_ENOMEM, "%s: out of memory", path);
-  size_t len = strlen(text);
-  text[len] = '\n'; /* replace the terminator by a final newline; len + 1 bytes written */
-  int rc = gdi_fs_write_atomic(path, text, len + 1, err);
+  if (!t) GD_FAIL(err, GD_ENOMEM, "%s: out of memory", what);
+  size_t n = strlen(t);
+  /* the text, a final newline and the terminator */
+  char *out = realloc(t, n + 2);
+  if (!out) {
+    free(t);
+    GD_FAIL(err, GD_ENOMEM, "%s: out of memory", what);
+  }
+  out[n] = '\n';
+  out[n + 1] = '\0';
+  *text = out;
+  if (len) *len = n + 1;
+  return GD_OK;
+}
+
+int gdi_summary_text(const gd_case *c, const gd_summary *s, char **text, size_t *len,
+                     gd_error *err) {
+  return summary_text("summary.json", c, s, text, len, err);
+}
+
+int gdi_summary_write(const char *path, const gd_case *c, const gd_summary *s, gd_error *err) {
+  char *text;
+  size_t len;
+  int rc = summary_text(path, c, s, &text, &len, err);
+  if (rc) return rc;
+  rc = gdi_fs_write_atomic(path, text, len, err);
   free(text);
   return rc;
 }

@@ -12,6 +12,11 @@
    that reads back to the same double, non-finite ones as null. GD_ENOMEM, GD_EIO. */
 int gdi_summary_write(const char *path, const gd_case *c, const gd_summary *s, gd_error *err);
 
+/* the text gdi_summary_write writes (final newline included), malloc'd into *text (free it),
+   its length in *len (nullable). GD_ENOMEM */
+int gdi_summary_text(const gd_case *c, const gd_summary *s, char **text, size_t *len,
+                     gd_error *err);
+
 /* the fatigue spectra f as the object of summary.json's "steady_state/fatigue" and of
    analysis.json's "fatigue" (doc/analysis.md, "Fatigue load spectra"); null when
    !f->present; NULL when out of memory */

@@ -138,7 +138,10 @@ static bool progress_stops(gdi_loop *L, double t, double *next) {
   return true;
 }
 
-int gdi_loop_run(gdi_loop *L, gd_error *err) {
+int gdi_loop_run(gdi_loop *L, gd_error *err) { return gdi_loop_run_to(L, L->nsteps, err); }
+
+int gdi_loop_run_to(gdi_loop *L, unsigned long long n_end, gd_error *err) {
+  if (n_end > L->nsteps) n_end = L->nsteps;
   /* sa: the scalars of the previous step end (the statistics' trapezoids need no more) and
      gear 1's angle and rate (an angle strobe's); its other q, v, a are not kept; serr: one
      record for all steps, read only on failure */
@@ -146,7 +149,7 @@ int gdi_loop_run(gdi_loop *L, gd_error *err) {
   gd_error serr = gdi_error_child(err);
   double next_progress = 0;
   if (L->strobed && L->strobe != GD_STROBE_DRIVE) L->level = (double)L->k * L->angle;
-  while (L->n < L->nsteps) {
+  while (L->n < n_end) {
     if (stop_raised(L)) break;
     if (!L->acc.have_switches0) gdi_stats_before_step(&L->acc, (double)(L->n + 1) * L->dt, L->sim);
     const gd_state *now = gd_sim_state(L->sim);
@@ -168,7 +171,7 @@ int gdi_loop_run(gdi_loop *L, gd_error *err) {
     gdi_stats_point(&L->acc, sb);
     int rc = take_strobes(L, &sa, sb, err);
     if (!rc && L->sink.step) rc = L->sink.step(L->sink.user, sb, err);
-    if (rc) return rc;
+    if (rc) return rc == GDI_LOOP_PAUSE ? GD_OK : rc;
     if (L->progress && (L->n & 1023) == 0 && progress_stops(L, sb->t, &next_progress)) break;
   }
   return GD_OK;

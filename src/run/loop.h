@@ -17,7 +17,11 @@
  *           never the nearest sample; in order, before and after the window start:
  *           in_window says t >= from.
  *   step:   after each nominal step end (its statistics and strobes done); loop->n counts
- *           it, loop->k is the next strobe index. */
+ *           it, loop->k is the next strobe index. It may return GDI_LOOP_PAUSE to end the
+ *           loop cleanly there (gdi_loop_run returns GD_OK, status stays GD_OK): a later
+ *           gdi_loop_run continues with the next step. */
+enum { GDI_LOOP_PAUSE = 1 };
+
 typedef struct gdi_loop_sinks {
   void *user;
   int (*strobe)(void *user, const gd_state *s, bool in_window, gd_error *err);
@@ -69,5 +73,10 @@ int gdi_loop_start(gdi_loop *L, gd_error *err);
    or the status of a sink that failed (the run then stopped mid-step). err: the step's
    warnings go to its sink, the sinks' failures to the record */
 int gdi_loop_run(gdi_loop *L, gd_error *err);
+
+/* gdi_loop_run, but ending (status GD_OK) once n_end nominal steps are done (at most nsteps;
+   nothing when n >= n_end): a driver that advances in pieces. The pieces give the same
+   bits as one gdi_loop_run */
+int gdi_loop_run_to(gdi_loop *L, unsigned long long n_end, gd_error *err);
 
 #endif
