@@ -76,9 +76,10 @@ GD_API int gd_runner_done(const gd_runner *r);
 /// The stop flag read before each step (nullable: none): a raised flag ends the advance with
 /// GD_EINTERRUPT, as gd_run_opts.stop ends gd_run; the runner stays usable.
 GD_API void gd_runner_set_stop(gd_runner *r, const volatile sig_atomic_t *stop);
-/// The progress callback, as gd_run_opts.progress (fraction of the whole run, t): > 0 ends
-/// the advance with GD_EINTERRUPT, < 0 with GD_ECALLBACK; the runner stays usable. Nullable:
-/// progress (none).
+/// The progress callback, as gd_run_opts.progress (fraction of the whole run, t): first at
+/// the next multiple of 1024 steps after it is set, then about every 0.5 s of wall time
+/// across the advances; > 0 ends the advance with GD_EINTERRUPT, < 0 with GD_ECALLBACK, the
+/// runner staying usable. Nullable: progress (none).
 GD_API void gd_runner_set_progress(gd_runner *r, int (*progress)(void *ctx, double fraction,
                                                                  double t),
                                    void *ctx);

@@ -147,7 +147,6 @@ int gdi_loop_run_to(gdi_loop *L, unsigned long long n_end, gd_error *err) {
      record for all steps, read only on failure */
   gd_state sa = *gd_sim_state(L->sim);
   gd_error serr = gdi_error_child(err);
-  double next_progress = 0;
   if (L->strobed && L->strobe != GD_STROBE_DRIVE) L->level = (double)L->k * L->angle;
   while (L->n < n_end) {
     if (stop_raised(L)) break;
@@ -172,7 +171,7 @@ int gdi_loop_run_to(gdi_loop *L, unsigned long long n_end, gd_error *err) {
     int rc = take_strobes(L, &sa, sb, err);
     if (!rc && L->sink.step) rc = L->sink.step(L->sink.user, sb, err);
     if (rc) return rc == GDI_LOOP_PAUSE ? GD_OK : rc;
-    if (L->progress && (L->n & 1023) == 0 && progress_stops(L, sb->t, &next_progress)) break;
+    if (L->progress && (L->n & 1023) == 0 && progress_stops(L, sb->t, &L->next_progress)) break;
   }
   return GD_OK;
 }

@@ -48,6 +48,8 @@ typedef struct gdi_loop {
   const volatile sig_atomic_t *stop, *halt;  /* nullable: stop flags read before each step */
   gdi_loop_progress progress;   /* nullable: first after 1024 steps, then about every 0.5 s */
   void *progress_ctx;
+  double next_progress;         /* s of wall time (CLOCK_MONOTONIC) of its next call, kept
+                                   across the pieces of gdi_loop_run_to; 0: at once */
   gdi_loop_sinks sink;
   /* the run's position (a checkpoint stores n, k and acc, and a resume restores them) */
   unsigned long long n;         /* nominal steps done */

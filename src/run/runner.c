@@ -163,6 +163,7 @@ void gd_runner_set_progress(gd_runner *r, int (*progress)(void *ctx, double frac
   if (!r) return;
   r->loop.progress = progress;
   r->loop.progress_ctx = ctx;
+  r->loop.next_progress = 0; /* its first call at the next multiple of 1024 steps */
 }
 
 /* the nominal steps done at the last grid point n dt <= t_end (one within a relative 1e-9

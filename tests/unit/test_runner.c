@@ -9,6 +9,7 @@
 #include <signal.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "fsutil.h"
 #include "gd_test.h"
@@ -99,6 +100,14 @@ static bool same_rows(const double *a, const double *b, size_t n) {
   return n == 0 || memcmp(a, b, n * GD_COLUMNS * sizeof *a) == 0;
 }
 
+/* a buffer of n rows, every value NaN until written (so that a row the runner misses shows,
+   whatever an earlier buffer at the same address held) */
+static double *nan_rows(size_t n) {
+  double *rows = malloc((n ? n : 1) * GD_COLUMNS * sizeof *rows);
+  if (rows) memset(rows, 0xff, (n ? n : 1) * GD_COLUMNS * sizeof *rows);
+  return rows;
+}
+
 static char *summary_text(const gd_runner *r) {
   char *json = NULL;
   gd_error err = {0};
@@ -125,7 +134,7 @@ static void one_call(const gd_case *c, const ref_run *ref, double **rows_out) {
   if (!r) return;
   size_t total = gd_runner_rows_total(r), written = 0;
   if (ref->status == GD_OK) GD_CHECK_EQ_INT(total, ref->nts);
-  double *rows = malloc(total * GD_COLUMNS * sizeof *rows);
+  double *rows = nan_rows(total);
   GD_CHECK_STATUS(gd_runner_advance_rows(r, GD_INF, rows, total, &written, &err), ref->status);
   GD_CHECK_EQ_INT(written, ref->nts);
   GD_CHECK(written == ref->nts && same_rows(rows, ref->ts, written));
@@ -140,14 +149,31 @@ static void one_call(const gd_case *c, const ref_run *ref, double **rows_out) {
   else free(rows);
 }
 
+static int count_calls(void *ctx, double fraction, double t) {
+  (void)t;
+  ++*(int *)ctx;
+  return fraction >= 0 && fraction <= 1 ? 0 : -1;
+}
+
+static double wall_now(void) {
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 /* chunks of a few rows, and pieces to times off and on the grid: the same as one call */
 static void chunked(const gd_case *c, const ref_run *ref) {
   gd_error err = {0};
   gd_runner *r = gd_runner_create(c, NULL, &err);
   GD_CHECK(r != NULL);
   if (!r) return;
-  double *rows = malloc(ref->nts * GD_COLUMNS * sizeof *rows);
+  double *rows = nan_rows(ref->nts);
   size_t got = 0, w = 0, chunk = 1;
+  /* a progress callback that only counts: about every 0.5 s of wall time, not at every
+     1024 steps of each piece */
+  int calls = 0;
+  gd_runner_set_progress(r, count_calls, &calls);
+  double w0 = wall_now();
   GD_CHECK_STATUS(gd_runner_advance_rows(r, 0.1234, rows, 3, &w, &err), GD_OK);
   GD_CHECK_EQ_INT(w, 3);
   GD_CHECK(gd_runner_time(r) == ref->ts[2 * GD_COLUMNS]); /* at the row that filled it */
@@ -176,6 +202,7 @@ static void chunked(const gd_case *c, const ref_run *ref) {
     }
   }
   GD_CHECK(gd_runner_done(r));
+  GD_CHECK(calls >= 1 && calls <= 2 + (int)((wall_now() - w0) / 0.5));
   GD_CHECK_EQ_INT(got, ref->nts);
   GD_CHECK(got == ref->nts && same_rows(rows, ref->ts, got));
   /* done: a further call gives nothing */
@@ -214,7 +241,8 @@ static void observer(const gd_case *c, const ref_run *ref) {
   gd_runner *r = gd_runner_create(c, NULL, &err);
   GD_CHECK(r != NULL);
   if (!r) return;
-  obs_ctx o = {malloc(ref->nts * GD_COLUMNS * sizeof(double)), 0, ref->nts, 5, 1};
+  obs_ctx o = {nan_rows(ref->nts), 0, ref->nts, 5, 1};
+  if (!o.rows) return;
   /* > 0: a clean stop at row 5, GD_OK, not done */
   GD_CHECK_STATUS(gd_runner_advance(r, GD_INF, collect, &o, &err), GD_OK);
   GD_CHECK_EQ_INT(o.n, 5);
@@ -242,7 +270,10 @@ static void observer(const gd_case *c, const ref_run *ref) {
   o.stop_at = 0;
   GD_CHECK_STATUS(gd_runner_advance(r, GD_INF, collect, &o, &err), GD_OK);
   GD_CHECK_EQ_INT(o.n, ref->nts);
-  GD_CHECK(o.n == ref->nts && same_rows(o.rows, ref->ts, o.n));
+  /* the rows observed: 0 to 999, then from 0.1 s on */
+  GD_CHECK(same_rows(o.rows, ref->ts, 1000));
+  GD_CHECK(o.n == ref->nts && same_rows(o.rows + skip_to * GD_COLUMNS,
+                                        ref->ts + skip_to * GD_COLUMNS, o.n - skip_to));
   GD_CHECK(gd_runner_done(r));
   check_end(r, ref);
   free(o.rows);
@@ -272,7 +303,7 @@ static void stops(const gd_case *c, const ref_run *ref) {
   gd_runner *r = gd_runner_create(c, NULL, &err);
   GD_CHECK(r != NULL);
   if (!r) return;
-  double *rows = malloc(ref->nts * GD_COLUMNS * sizeof *rows);
+  double *rows = nan_rows(ref->nts);
   size_t got = 0, w = 0;
   GD_CHECK_STATUS(gd_runner_advance_rows(r, 0.05, rows, ref->nts, &w, &err), GD_OK);
   got += w;
@@ -301,6 +332,7 @@ static void stops(const gd_case *c, const ref_run *ref) {
   got += w;
   GD_CHECK(gd_runner_time(r) > t0 && !gd_runner_done(r));
   ret = -2;
+  gd_runner_set_progress(r, progress_stop, &ret); /* called again at the next 1024 steps */
   GD_CHECK_STATUS(gd_runner_advance_rows(r, GD_INF, rows + got * GD_COLUMNS, ref->nts - got, &w,
                                          &err),
                   GD_ECALLBACK);
@@ -423,6 +455,7 @@ static void heap_cases(void) {
   gd_case d, *c = gd_case_new();
   GD_CHECK(c != NULL);
   if (!c) return;
+  memset(&d, 0, sizeof d); /* the padding too: gd_case_new's is zero */
   gd_case_default(&d);
   GD_CHECK(memcmp(c, &d, sizeof d) == 0);
   gd_error err = {0};
