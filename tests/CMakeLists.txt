@@ -38,6 +38,15 @@ add_test(NAME example_minimal COMMAND example_minimal)
 set_tests_properties(example_minimal PROPERTIES LABELS unit TIMEOUT 300
   PASS_REGULAR_EXPRESSION "mesh force = .*load switches.*warning: --set: solver.dt: ")
 
+# examples/embed.c, the run in memory of doc/api.md ("Embedding: a run in memory"), against
+# the full library
+add_executable(example_embed ${PROJECT_SOURCE_DIR}/examples/embed.c)
+target_compile_options(example_embed PRIVATE ${GD_WARNING_FLAGS})
+target_link_libraries(example_embed PRIVATE geardyn m)
+add_test(NAME example_embed COMMAND example_embed)
+set_tests_properties(example_embed PROPERTIES LABELS unit TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "max \\|p\\| to 0.1 s: .* 2000 rows after it, the last at t = 0.2000 s.*Poincare samples, status complete")
+
 # "auto" seen by a caller built with -ffast-math, against the core only
 add_executable(test_auto_fast_math ${CMAKE_CURRENT_SOURCE_DIR}/api/test_auto_fast_math.c)
 target_compile_options(test_auto_fast_math PRIVATE ${GD_WARNING_FLAGS} -ffast-math)

@@ -204,10 +204,13 @@ static int advance(gd_runner *r, const char *fn, double t_end, gd_observer obs, 
     if (give_row(r, gd_sim_state(r->sim)) == GDI_LOOP_PAUSE) target = (long long)L->n;
   }
   if (rows && target > (long long)L->n) {
-    /* no further than the step of the row that fills the buffer */
-    unsigned long long last = (L->n / r->every + room) * r->every;
-    if (room == 0) last = L->n;
-    if ((unsigned long long)target > last) target = (long long)last;
+    /* no further than the step of the row that fills the buffer, when one does before the
+       end (the rows after step n: the multiples of every in (n, nsteps]) */
+    unsigned long long ahead = L->nsteps / r->every - L->n / r->every;
+    if (room < ahead) {
+      unsigned long long last = (L->n / r->every + room) * r->every;
+      if ((unsigned long long)target > last) target = (long long)last;
+    }
   }
   int rc = GD_OK;
   if (target > (long long)L->n) {

@@ -2,7 +2,7 @@
 /* test_runner.c: the run in memory (gd_embed.h) against gd_run's files: rows bit-identical to
    timeseries.h5, strobes to poincare.csv, summary text to summary.json but for wall_s; chunks
    and pieces equal to one call; observer stop and failure, stop flag, progress callback;
-   divergence; refusals; the heap cases */
+   divergence; refusals; the heap cases; doc/api.md's copy of examples/embed.c */
 #define _POSIX_C_SOURCE 200809L
 
 #include <math.h>
@@ -469,6 +469,17 @@ static void heap_cases(void) {
   gd_free(NULL);
 }
 
+/* doc/api.md shows examples/embed.c (from its first #include on) as it is */
+static void doc_example(void) {
+  char *doc = NULL, *ex = NULL;
+  GD_CHECK_STATUS(gdi_fs_read_all(GD_SOURCE_DIR "/doc/api.md", &doc, NULL, NULL), GD_OK);
+  GD_CHECK_STATUS(gdi_fs_read_all(GD_SOURCE_DIR "/examples/embed.c", &ex, NULL, NULL), GD_OK);
+  const char *body = ex ? strstr(ex, "#include") : NULL;
+  GD_CHECK(doc && body && strstr(doc, body) != NULL);
+  free(doc);
+  free(ex);
+}
+
 int main(void) {
   if (!gd_test_make_tmpdir(root, sizeof root, "runner")) return 1;
   static const char *const sets[][3] = {
@@ -496,6 +507,7 @@ int main(void) {
   divergence();
   refusals();
   heap_cases();
+  doc_example();
   if (!getenv("GD_TEST_KEEP")) gdi_fs_remove_tree(root);
   return gd_test_summary();
 }
