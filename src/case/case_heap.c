@@ -9,7 +9,7 @@
 void gd_free(void *p) { free(p); }
 
 gd_case *gd_case_new(void) {
-  gd_case *c = calloc(1, sizeof *c); /* zero padding: two new cases compare equal bytewise */
+  gd_case *c = calloc(1, sizeof *c);
   if (c) gd_case_default(c);
   return c;
 }

@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -135,7 +136,9 @@ static void one_call(const gd_case *c, const ref_run *ref, double **rows_out) {
   size_t total = gd_runner_rows_total(r), written = 0;
   if (ref->status == GD_OK) GD_CHECK_EQ_INT(total, ref->nts);
   double *rows = nan_rows(total);
-  GD_CHECK_STATUS(gd_runner_advance_rows(r, GD_INF, rows, total, &written, &err), ref->status);
+  /* a max_rows beyond every row the run has (the buffer holds them all: no more are written) */
+  GD_CHECK_STATUS(gd_runner_advance_rows(r, GD_INF, rows, SIZE_MAX, &written, &err),
+                  ref->status);
   GD_CHECK_EQ_INT(written, ref->nts);
   GD_CHECK(written == ref->nts && same_rows(rows, ref->ts, written));
   GD_CHECK(gd_runner_done(r));
@@ -450,14 +453,32 @@ static void refusals(void) {
   gd_runner_free(NULL);
 }
 
+/* case c as YAML text (malloc'd) */
+static char *case_text(const gd_case *c) {
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  if (!f) return NULL;
+  int rc = gd_case_write_yaml(c, f, NULL);
+  fclose(f);
+  if (rc != GD_OK) {
+    free(text);
+    return NULL;
+  }
+  return text;
+}
+
 /* the heap cases */
 static void heap_cases(void) {
   gd_case d, *c = gd_case_new();
   GD_CHECK(c != NULL);
   if (!c) return;
-  memset(&d, 0, sizeof d); /* the padding too: gd_case_new's is zero */
   gd_case_default(&d);
-  GD_CHECK(memcmp(c, &d, sizeof d) == 0);
+  char *a = case_text(c), *b = case_text(&d);
+  GD_CHECK(a && b && strcmp(a, b) == 0 && strcmp(c->source, d.source) == 0 &&
+           memcmp(c->line, d.line, sizeof d.line) == 0);
+  free(a);
+  free(b);
   gd_error err = {0};
   GD_CHECK_STATUS(gd_case_set(c, "pair.backlash=2e-6", &err), GD_OK);
   gd_case *e = gd_case_clone(c);
