@@ -468,6 +468,26 @@ static char *case_text(const gd_case *c) {
   return text;
 }
 
+static void keep_warning(void *ctx, const char *message) {
+  if (strstr(message, "aliases")) ++*(int *)ctx;
+}
+
+/* gd_run's warning of a time series that aliases the mesh mode reaches the creator's sink */
+static void aliasing_warning(void) {
+  gd_case c;
+  gd_case_default(&c);
+  c.solver.duration = 0.01;
+  c.output.every = 50;
+  int seen = 0;
+  gd_error err = {0};
+  err.warn = keep_warning;
+  err.warn_ctx = &seen;
+  gd_runner *r = gd_runner_create(&c, NULL, &err);
+  GD_CHECK(r != NULL);
+  GD_CHECK_EQ_INT(seen, 1);
+  gd_runner_free(r);
+}
+
 /* the heap cases */
 static void heap_cases(void) {
   gd_case d, *c = gd_case_new();
@@ -527,6 +547,7 @@ int main(void) {
   }
   divergence();
   refusals();
+  aliasing_warning();
   heap_cases();
   doc_example();
   if (!getenv("GD_TEST_KEEP")) gdi_fs_remove_tree(root);
