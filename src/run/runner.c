@@ -51,8 +51,8 @@ static bool inputs_empty(const gd_inputs *in) {
   return !in || (in->mesh_n == 0 && in->drive_n == 0 && !in->drive && !in->load);
 }
 
-/* the one place the runner builds its model: the case's own, or with inputs (arrays,
-   callbacks) gd_model_create_inputs's, which replaces this call when it exists */
+/* the runner's model, built here only: the case's own; with inputs (tables from arrays,
+   torques from callbacks) gd_model_create_inputs's, GD_EUNSUP in a build without it */
 static gd_model *runner_model_create(const gd_case *c, const gd_inputs *in, gd_error *err) {
   if (inputs_empty(in)) return gd_model_create(c, err);
   gdi_fail(err, GD_EUNSUP, "gd_runner_create: inputs (tables from arrays, torques from "
