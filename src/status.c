@@ -36,9 +36,6 @@ int gd_version_number(void) { return GD_VERSION_NUMBER; }
 
 const char *gd_version_string(void) { return GD_VERSION_STRING; }
 
-/* declared in gd_json.h (and gd_embed.h): what the library malloc'd for the caller */
-void gd_free(void *p) { free(p); }
-
 int gdi_fail(gd_error *err, int code, const char *fmt, ...) {
   if (err) {
     va_list ap;

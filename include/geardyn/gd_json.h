@@ -18,9 +18,6 @@
 extern "C" {
 #endif
 
-/// Free what the library allocated for the caller (the texts below); NULL is fine.
-GD_API void gd_free(void *p);
-
 /* Each text is malloc'd (gd_free it) and holds exactly the bytes that the program prints or
  * writes, its trailing newline included: the same keys, the same numbers to the bit (17
  * significant digits where 15 do not give the double back; non-finite values as null).

@@ -60,6 +60,10 @@ GD_API const char *gd_strerror(int code);
 /// Name of a status code, e.g. "GD_ERANGE".
 GD_API const char *gd_status_name(int code);
 
+/// Free what the library allocated for the caller (the JSON texts of gd_json.h, the summary
+/// text of gd_runner_summary_json). Nullable: p.
+GD_API void gd_free(void *p);
+
 /// Library version as major*10000 + minor*100 + patch (compare with GD_VERSION_NUMBER).
 GD_API int gd_version_number(void);
 
