@@ -5,6 +5,7 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "gd_internal.h"
@@ -113,6 +114,18 @@ int gdi_writer_close(gdi_writer *w, gd_error *err);
 
 /* close without reporting (after another failure); always frees w. Nullable: w */
 void gdi_writer_discard(gdi_writer *w);
+
+/* HDF5's shuffle of n doubles: out[b n + i] is byte b (from the least significant, the
+   file's little-endian order) of col[i] */
+void gdi_shuffle8(const double *col, size_t n, unsigned char *out);
+
+/* the Adler-32 checksum (RFC 1950, zlib's adler32) of n bytes at p, continued from adler
+   (1 to start) */
+uint32_t gdi_adler32(uint32_t adler, const unsigned char *p, size_t n);
+
+/* x as printf's "%.17g" writes it, the same characters, into buf (at least 32 bytes, NUL
+   terminated); returns its length */
+int gdi_format_g17(double x, char *buf);
 
 /* fill row[GD_COLUMNS] from a state, in column order */
 void gdi_state_row(const gd_state *s, double *row);

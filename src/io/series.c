@@ -5,14 +5,19 @@
 
 #include <errno.h>
 #include <hdf5.h>
+#include <math.h>
 #include <pthread.h>
 #include <signal.h>
 #include <stdbool.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/types.h>
 #include <zlib.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "fsutil.h"
 
@@ -95,6 +100,10 @@ void gdi_state_row(const gd_state *s, double *row) {
 
 /* rows per chunk and per block: 64 KiB per column, 2 MiB per block */
 enum { CHUNK_ROWS = 8192, NBLOCKS = 3 };
+/* a block's columns lie COL_STRIDE doubles apart, a cache line more than a chunk: a row
+   stored into the block touches one line per column, and columns exactly CHUNK_BYTES apart
+   would put all those lines in the same cache set, which holds a few of them */
+enum { COL_STRIDE = CHUNK_ROWS + 8 };
 /* zlib's fastest level; the higher ones gain little on these columns (doc/theory.md,
    "Writing the time series") */
 enum { DEFLATE_LEVEL = 1 };
@@ -103,7 +112,7 @@ enum { CHUNK_BYTES = CHUNK_ROWS * (int)sizeof(double) };
 static pthread_mutex_t h5_lock = PTHREAD_MUTEX_INITIALIZER;
 
 typedef struct block {
-  double *col;   /* GD_COLUMNS x CHUNK_ROWS, column-major */
+  double *col;   /* GD_COLUMNS columns of CHUNK_ROWS, COL_STRIDE apart */
   size_t start;  /* its first row, a multiple of CHUNK_ROWS */
   size_t n;      /* rows it holds */
 } block;
@@ -193,18 +202,111 @@ static int h5_put_string_attr(hid_t obj, const char *name, const char *value) {
    (Z_DEFAULT_STRATEGY); any other (the low bytes of most mantissas: random, about 250 of 256
    values and differences) is stored as it is (level 0), a copy instead of zlib's search. It
    reads the chunk only, so a chunk's bytes do not depend on the chunks before it (a resumed
-   run writes the same ones). Returns the level, *strategy the strategy */
+   run writes the same ones). The counts only grow, so the scan stops once both are past
+   their bounds (a random plane: after a hundred bytes or so). Returns the level, *strategy
+   the strategy */
+enum { PLANE_FEW_VALUES = 8, PLANE_FEW_DIFFS = 64 };
 static int plane_method(const unsigned char *p, int *strategy) {
-  unsigned char seen_v[256] = {0}, seen_d[256] = {0};
+  uint64_t seen_v[4] = {0}, seen_d[4] = {0};
   int nv = 0, nd = 0;
   for (size_t i = 0; i + 1 < CHUNK_ROWS; i += CHUNK_ROWS / 1024) {
     unsigned char v = p[i], d = (unsigned char)(p[i + 1] - p[i]);
-    nv += !seen_v[v];
-    nd += !seen_d[d];
-    seen_v[v] = seen_d[d] = 1;
+    uint64_t bv = (uint64_t)1 << (v & 63), bd = (uint64_t)1 << (d & 63);
+    nv += !(seen_v[v >> 6] & bv);
+    nd += !(seen_d[d >> 6] & bd);
+    seen_v[v >> 6] |= bv;
+    seen_d[d >> 6] |= bd;
+    if (nv > PLANE_FEW_VALUES && nd > PLANE_FEW_DIFFS) break;
   }
-  *strategy = nv <= 8 ? Z_RLE : Z_DEFAULT_STRATEGY;
-  return nv <= 8 || nd <= 64 ? DEFLATE_LEVEL : 0;
+  *strategy = nv <= PLANE_FEW_VALUES ? Z_RLE : Z_DEFAULT_STRATEGY;
+  return nv <= PLANE_FEW_VALUES || nd <= PLANE_FEW_DIFFS ? DEFLATE_LEVEL : 0;
+}
+
+void gdi_shuffle8(const double *col, size_t n, unsigned char *out) {
+  const unsigned char *src = (const unsigned char *)col;
+  size_t i = 0;
+#if defined(__SSE2__) && !(defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__)
+  /* 16 values (8 registers of two) at a time: four rounds of byte interleaving, register k
+     with register k + 4, leave register b holding byte b of the 16 values in order */
+  for (; i + 16 <= n; i += 16) {
+    __m128i x[8], y[8];
+    for (int k = 0; k < 8; k++) x[k] = _mm_loadu_si128((const __m128i *)(src + i * 8) + k);
+    for (int round = 0; round < 4; round++) {
+      for (int k = 0; k < 4; k++) {
+        y[2 * k] = _mm_unpacklo_epi8(x[k], x[k + 4]);
+        y[2 * k + 1] = _mm_unpackhi_epi8(x[k], x[k + 4]);
+      }
+      memcpy(x, y, sizeof x);
+    }
+    for (int b = 0; b < 8; b++) _mm_storeu_si128((__m128i *)(out + (size_t)b * n + i), x[b]);
+  }
+#endif
+  const double *rest = col + i;
+  for (size_t j = 0; j < n - i; j++) {
+    uint64_t u;
+    memcpy(&u, rest + j, sizeof u);
+    for (int b = 0; b < 8; b++) out[(size_t)b * n + i + j] = (unsigned char)(u >> (8 * b));
+  }
+}
+
+uint32_t gdi_adler32(uint32_t adler, const unsigned char *p, size_t n) {
+  enum { BASE = 65521, BLOCK = 5536 }; /* BLOCK: a multiple of 32 below zlib's NMAX, 5552 */
+  uint32_t a = adler & 0xffff, b = adler >> 16;
+  while (n > 0) {
+    size_t k = n < BLOCK ? n : BLOCK;
+    n -= k;
+#if defined(__SSE2__)
+    /* 32 bytes x[0..31] at a time: a += sum x[i], b += 32 a + sum (32 - i) x[i]; the 32 a of
+       each group summed as the bytes before it (prior), every lane below 2^32 */
+    size_t groups = k / 32;
+    if (groups > 0) {
+      const __m128i zero = _mm_setzero_si128();
+      const __m128i w0 = _mm_setr_epi16(32, 31, 30, 29, 28, 27, 26, 25);
+      const __m128i w1 = _mm_setr_epi16(24, 23, 22, 21, 20, 19, 18, 17);
+      const __m128i w2 = _mm_setr_epi16(16, 15, 14, 13, 12, 11, 10, 9);
+      const __m128i w3 = _mm_setr_epi16(8, 7, 6, 5, 4, 3, 2, 1);
+      __m128i sum = zero, prior = zero, weighted = zero;
+      for (size_t g = 0; g < groups; g++, p += 32) {
+        __m128i x0 = _mm_loadu_si128((const __m128i *)p);
+        __m128i x1 = _mm_loadu_si128((const __m128i *)(p + 16));
+        prior = _mm_add_epi32(prior, sum);
+        sum = _mm_add_epi32(sum, _mm_add_epi32(_mm_sad_epu8(x0, zero), _mm_sad_epu8(x1, zero)));
+        weighted = _mm_add_epi32(weighted, _mm_madd_epi16(_mm_unpacklo_epi8(x0, zero), w0));
+        weighted = _mm_add_epi32(weighted, _mm_madd_epi16(_mm_unpackhi_epi8(x0, zero), w1));
+        weighted = _mm_add_epi32(weighted, _mm_madd_epi16(_mm_unpacklo_epi8(x1, zero), w2));
+        weighted = _mm_add_epi32(weighted, _mm_madd_epi16(_mm_unpackhi_epi8(x1, zero), w3));
+      }
+      uint32_t ls[4], lp[4], lw[4];
+      _mm_storeu_si128((__m128i *)ls, sum);
+      _mm_storeu_si128((__m128i *)lp, prior);
+      _mm_storeu_si128((__m128i *)lw, weighted);
+      uint64_t s1 = (uint64_t)ls[0] + ls[2], s2 = (uint64_t)lp[0] + lp[2];
+      uint64_t bw = (uint64_t)lw[0] + lw[1] + lw[2] + lw[3];
+      uint64_t bb = b + 32 * (uint64_t)groups * a + 32 * s2 + bw;
+      a = (uint32_t)((a + s1) % BASE);
+      b = (uint32_t)(bb % BASE);
+      k -= groups * 32;
+    }
+#endif
+    for (size_t i = 0; i < k; i++) {
+      a += *p++;
+      b += a;
+    }
+    a %= BASE;
+    b %= BASE;
+  }
+  return b << 16 | a;
+}
+
+/* the zlib stream's two-byte header (RFC 1950) as deflate writes it for a window of 2^13 and
+   the stream's first level and strategy */
+static void zlib_header(unsigned char *out, int level, int strategy) {
+  unsigned h = (Z_DEFLATED + ((13 - 8) << 4)) << 8;
+  unsigned flags = strategy >= Z_HUFFMAN_ONLY || level < 2 ? 0 : level < 6 ? 1 : level == 6 ? 2 : 3;
+  h |= flags << 6;
+  h += 31 - h % 31;
+  out[0] = (unsigned char)(h >> 8);
+  out[1] = (unsigned char)(h & 0xff);
 }
 
 /* one column's chunk in the file's form into *out, *len bytes: shuffled and deflated, or
@@ -223,21 +325,22 @@ static int chunk_bytes(gdi_writer *w, const double *col, const void **out, size_
     *len = CHUNK_BYTES;
     return 0;
   }
-  /* HDF5's shuffle: plane b holds byte b of every value */
-  for (size_t i = 0; i < CHUNK_ROWS; i++) {
-    const unsigned char *v = src + i * 8;
-    for (int b = 0; b < 8; b++) w->shuf[(size_t)b * CHUNK_ROWS + i] = v[FILE_BYTE(b)];
-  }
+  gdi_shuffle8(col, CHUNK_ROWS, w->shuf);
   /* one zlib stream, each plane's deflate blocks by its own method (plane_method): what
-     inflate, and so HDF5's deflate filter, reads as any other */
+     inflate, and so HDF5's deflate filter, reads as any other. zlib writes the deflate data
+     only (a raw stream), and the header and the Adler-32 trailer (RFC 1950) are added here:
+     the same bytes as zlib's own wrapping, whose checksum runs byte by byte, this one 32
+     bytes at a time (gdi_adler32). The deflate data gets the output room it has after the
+     header, as in a wrapped stream */
   z_stream *z = &w->z;
   if (deflateReset(z) != Z_OK) return 1;
   int level = -1, strategy = -1;
-  z->next_out = w->zout;
-  z->avail_out = (uInt)w->zcap;
+  z->next_out = w->zout + 2;
+  z->avail_out = (uInt)(w->zcap - 2);
   for (int b = 0; b < 8; b++) {
     unsigned char *plane = w->shuf + (size_t)b * CHUNK_ROWS;
     int st, lv = plane_method(plane, &st);
+    if (b == 0) zlib_header(w->zout, lv, st);
     if ((lv != level || st != strategy) && deflateParams(z, lv, st) != Z_OK) return 1;
     level = lv;
     strategy = st;
@@ -246,8 +349,11 @@ static int chunk_bytes(gdi_writer *w, const double *col, const void **out, size_
     int rc = deflate(z, b == 7 ? Z_FINISH : Z_NO_FLUSH);
     if (rc != (b == 7 ? Z_STREAM_END : Z_OK) || z->avail_in != 0) return 1;
   }
+  size_t n = 2 + (size_t)z->total_out;
+  uint32_t sum = gdi_adler32(1, w->shuf, CHUNK_BYTES);
+  for (int i = 0; i < 4; i++) w->zout[n + (size_t)i] = (unsigned char)(sum >> (24 - 8 * i));
   *out = w->zout;
-  *len = (size_t)z->total_out;
+  *len = n + 4;
   return 0;
 }
 
@@ -267,12 +373,12 @@ static void writer_failed(gdi_writer *w, const char *what) {
 static void write_block(gdi_writer *w, block *b) {
   if (b->n == 0) return;
   for (size_t c = 0; c < GD_COLUMNS; c++)
-    memset(b->col + c * CHUNK_ROWS + b->n, 0, (CHUNK_ROWS - b->n) * sizeof(double));
+    memset(b->col + c * COL_STRIDE + b->n, 0, (CHUNK_ROWS - b->n) * sizeof(double));
   hsize_t start = b->start, total = b->start + b->n;
   for (size_t c = 0; c < GD_COLUMNS; c++) {
     const void *bytes;
     size_t len;
-    if (chunk_bytes(w, b->col + c * CHUNK_ROWS, &bytes, &len)) {
+    if (chunk_bytes(w, b->col + c * COL_STRIDE, &bytes, &len)) {
       writer_failed(w, "deflate failed (out of memory?)");
       return;
     }
@@ -482,7 +588,7 @@ static int h5_reopen(gdi_writer *w, size_t rows, gd_error *err) {
       if (ok && count)
         ok = H5Sselect_hyperslab(fs, H5S_SELECT_SET, &start, NULL, &count, NULL) >= 0 &&
              H5Dread(w->dset[c], H5T_NATIVE_DOUBLE, mem, fs, H5P_DEFAULT,
-                     b->col + (size_t)c * CHUNK_ROWS) >= 0;
+                     b->col + (size_t)c * COL_STRIDE) >= 0;
       ok = ok && H5Dset_extent(w->dset[c], &n) >= 0;
       if (dcpl >= 0) H5Pclose(dcpl);
       if (fs >= 0) H5Sclose(fs);
@@ -498,20 +604,170 @@ static int h5_reopen(gdi_writer *w, size_t rows, gd_error *err) {
 
 /* the blocks, the scratch and the deflate stream of an HDF5 writer */
 static int h5_alloc(gdi_writer *w, gd_error *err) {
-  w->mem = malloc(sizeof(double) * GD_COLUMNS * CHUNK_ROWS * NBLOCKS);
+  w->mem = malloc(sizeof(double) * GD_COLUMNS * COL_STRIDE * NBLOCKS);
   w->shuf = malloc(CHUNK_BYTES);
   w->zcap = compressBound(CHUNK_BYTES) + 8 * 64; /* and a stored block's header per plane */
-  w->zout = malloc(w->zcap);
+  w->zout = malloc(w->zcap + 4); /* and the trailer past the wrapped stream's room */
   if (!w->mem || !w->shuf || !w->zout) GD_FAIL(err, GD_ENOMEM, "%s: out of memory", w->path);
-  for (int i = 0; i < NBLOCKS; i++) w->blk[i].col = w->mem + (size_t)i * GD_COLUMNS * CHUNK_ROWS;
+  for (int i = 0; i < NBLOCKS; i++) w->blk[i].col = w->mem + (size_t)i * GD_COLUMNS * COL_STRIDE;
   w->cur = &w->blk[0];
   /* an 8 KiB window, one byte plane (matches reach back within the plane, as those to the
      plane before are rare), and a hash of 2^12 heads: less to clear at each chunk's reset.
      An inflate with the default window reads any smaller one */
-  if (deflateInit2(&w->z, DEFLATE_LEVEL, Z_DEFLATED, 13, 5, Z_DEFAULT_STRATEGY) != Z_OK)
+  if (deflateInit2(&w->z, DEFLATE_LEVEL, Z_DEFLATED, -13, 5, Z_DEFAULT_STRATEGY) != Z_OK)
     GD_FAIL(err, GD_ENOMEM, "%s: out of memory (zlib)", w->path);
   w->z_on = true;
   return GD_OK;
+}
+
+/* ---- %.17g without the C library's printf ----
+
+   The CSV rows hold every value as printf's "%.17g" does (17 significant digits, correctly
+   rounded, ties to even, then %g's choice of fixed or exponent form and its trailing zeros
+   dropped), the same bytes, but formatted here: x = m 2^e is scaled by 10^s exactly in
+   128-bit integers (m 5^s, then the power of two as a shift with its remainder), which
+   covers |x| from about 1e-16 to 1e17 (every column of a run); any other value (smaller,
+   larger, subnormal, not finite) goes to snprintf. */
+__extension__ typedef unsigned __int128 u128;
+
+/* 10^k, k = 0..17 */
+static const uint64_t POW10[18] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL,
+  1000000ULL, 10000000ULL, 100000000ULL, 1000000000ULL, 10000000000ULL, 100000000000ULL,
+  1000000000000ULL, 10000000000000ULL, 100000000000000ULL, 1000000000000000ULL,
+  10000000000000000ULL, 100000000000000000ULL};
+
+/* 5^s, s = 0..32, as (high, low) 64-bit halves */
+static const uint64_t POW5[33][2] = {
+    {0x0000000000000000ULL, 0x0000000000000001ULL},
+    {0x0000000000000000ULL, 0x0000000000000005ULL},
+    {0x0000000000000000ULL, 0x0000000000000019ULL},
+    {0x0000000000000000ULL, 0x000000000000007dULL},
+    {0x0000000000000000ULL, 0x0000000000000271ULL},
+    {0x0000000000000000ULL, 0x0000000000000c35ULL},
+    {0x0000000000000000ULL, 0x0000000000003d09ULL},
+    {0x0000000000000000ULL, 0x000000000001312dULL},
+    {0x0000000000000000ULL, 0x000000000005f5e1ULL},
+    {0x0000000000000000ULL, 0x00000000001dcd65ULL},
+    {0x0000000000000000ULL, 0x00000000009502f9ULL},
+    {0x0000000000000000ULL, 0x0000000002e90eddULL},
+    {0x0000000000000000ULL, 0x000000000e8d4a51ULL},
+    {0x0000000000000000ULL, 0x0000000048c27395ULL},
+    {0x0000000000000000ULL, 0x000000016bcc41e9ULL},
+    {0x0000000000000000ULL, 0x000000071afd498dULL},
+    {0x0000000000000000ULL, 0x0000002386f26fc1ULL},
+    {0x0000000000000000ULL, 0x000000b1a2bc2ec5ULL},
+    {0x0000000000000000ULL, 0x000003782dace9d9ULL},
+    {0x0000000000000000ULL, 0x00001158e460913dULL},
+    {0x0000000000000000ULL, 0x000056bc75e2d631ULL},
+    {0x0000000000000000ULL, 0x0001b1ae4d6e2ef5ULL},
+    {0x0000000000000000ULL, 0x000878678326eac9ULL},
+    {0x0000000000000000ULL, 0x002a5a058fc295edULL},
+    {0x0000000000000000ULL, 0x00d3c21bcecceda1ULL},
+    {0x0000000000000000ULL, 0x0422ca8b0a00a425ULL},
+    {0x0000000000000000ULL, 0x14adf4b7320334b9ULL},
+    {0x0000000000000000ULL, 0x6765c793fa10079dULL},
+    {0x0000000000000002ULL, 0x04fce5e3e2502611ULL},
+    {0x000000000000000aULL, 0x18f07d736b90be55ULL},
+    {0x0000000000000032ULL, 0x7cb2734119d3b7a9ULL},
+    {0x00000000000000fcULL, 0x6f7c40458122964dULL},
+    {0x00000000000004eeULL, 0x2d6d415b85acef81ULL},
+};
+
+/* round(m 10^s 2^e) to an integer, ties to even, exactly (m < 2^53): false when it does
+   not fit the 128-bit arithmetic (s outside [0, 32], or a result of 64 bits or more) */
+static int scaled(uint64_t m, int e, int s, uint64_t *out) {
+  if (s < 0 || s > 32) return 0;
+  /* m 5^s < 2^53 5^32 < 2^128 */
+  u128 n = (u128)m * POW5[s][1] + ((u128)(m * POW5[s][0]) << 64);
+  int k = s + e;                      /* the power of two left */
+  if (k >= 0) {
+    if (k >= 64 || (n << k) >> k != n) return 0;
+    n <<= k;
+    if (n >> 64) return 0;
+    *out = (uint64_t)n;
+    return 1;
+  }
+  k = -k;
+  if (k >= 127) return 0;
+  u128 q = n >> k, rem = n - (q << k), half = (u128)1 << (k - 1);
+  if (rem > half || (rem == half && (q & 1))) q++;
+  if (q >> 64) return 0;
+  *out = (uint64_t)q;
+  return 1;
+}
+
+int gdi_format_g17(double x, char *buf) {
+  uint64_t bits;
+  memcpy(&bits, &x, sizeof bits);
+  int neg = (int)(bits >> 63), be = (int)((bits >> 52) & 0x7ff);
+  uint64_t m = bits & ((1ULL << 52) - 1);
+  char *p = buf;
+  if (be == 0x7ff) return snprintf(buf, 32, "%.17g", x);
+  if (neg) *p++ = '-';
+  if (be == 0 && m == 0) {
+    *p++ = '0';
+    *p = '\0';
+    return (int)(p - buf);
+  }
+  int e;
+  if (be == 0) {
+    e = -1074; /* subnormal */
+  } else {
+    m |= 1ULL << 52;
+    e = be - 1075;
+  }
+  /* X: the decimal exponent of x rounded to 17 digits, first estimated from the binary one
+     (its top bit at 2^(e + 63 - clz)) and corrected until the digits D lie in [1e16, 1e17) */
+  int top = e + 63 - __builtin_clzll(m);
+  int X = (int)floor((double)top * 0.30102999566398119521);
+  uint64_t D = 0;
+  for (int tries = 0;; tries++) {
+    if (tries == 3 || !scaled(m, e, 16 - X, &D)) return snprintf(buf, 32, "%.17g", x);
+    if (D >= POW10[17]) X++;
+    else if (D < POW10[16]) X--;
+    else break;
+  }
+  /* the 17 digits: the first 9 and the last 8 each in 32-bit arithmetic */
+  char dig[17];
+  uint32_t hi9 = (uint32_t)(D / 100000000U), lo8 = (uint32_t)(D % 100000000U);
+  for (int i = 16; i >= 9; i--) {
+    dig[i] = (char)('0' + lo8 % 10);
+    lo8 /= 10;
+  }
+  for (int i = 8; i >= 0; i--) {
+    dig[i] = (char)('0' + hi9 % 10);
+    hi9 /= 10;
+  }
+  int nd = 17; /* significant digits without the trailing zeros */
+  while (nd > 1 && dig[nd - 1] == '0') nd--;
+  if (X >= -4 && X < 17) {
+    if (X >= 0) {
+      for (int i = 0; i <= X; i++) *p++ = dig[i];
+      if (nd > X + 1) {
+        *p++ = '.';
+        for (int i = X + 1; i < nd; i++) *p++ = dig[i];
+      }
+    } else {
+      *p++ = '0';
+      *p++ = '.';
+      for (int i = 0; i < -X - 1; i++) *p++ = '0';
+      for (int i = 0; i < nd; i++) *p++ = dig[i];
+    }
+  } else {
+    *p++ = dig[0];
+    if (nd > 1) {
+      *p++ = '.';
+      for (int i = 1; i < nd; i++) *p++ = dig[i];
+    }
+    *p++ = 'e';
+    *p++ = X < 0 ? '-' : '+';
+    int ax = X < 0 ? -X : X;
+    if (ax >= 100) *p++ = (char)('0' + ax / 100);
+    *p++ = (char)('0' + ax / 10 % 10);
+    *p++ = (char)('0' + ax % 10);
+  }
+  *p = '\0';
+  return (int)(p - buf);
 }
 
 /* ---- CSV ---- */
@@ -586,15 +842,16 @@ int gdi_writer_row(gdi_writer *w, const double *row, gd_error *err) {
     block *b = w->cur;
     /* full only when the writer has failed (h5_post) */
     if (b->n == CHUNK_ROWS) GD_FAIL(err, GD_EIO, "%s", w->fail_msg);
-    for (size_t c = 0; c < GD_COLUMNS; c++) b->col[c * CHUNK_ROWS + b->n] = row[c];
+    for (size_t c = 0; c < GD_COLUMNS; c++) b->col[c * COL_STRIDE + b->n] = row[c];
     w->rows++;
     return ++b->n == CHUNK_ROWS ? h5_post(w, err) : GD_OK;
   }
-  /* %.17g round-trips every double exactly */
+  /* %.17g round-trips every double exactly (gdi_format_g17: at most 24 characters) */
   char line[GD_COLUMNS * 26 + 2];
   size_t len = 0;
   for (int c = 0; c < GD_COLUMNS; c++) {
-    int k = snprintf(line + len, sizeof line - len, c ? ",%.17g" : "%.17g", row[c]);
+    if (c) line[len++] = ',';
+    int k = gdi_format_g17(row[c], line + len);
     if (k < 0) GD_FAIL(err, GD_EIO, "%s: formatting failed", w->path);
     len += (size_t)k;
   }

@@ -4,12 +4,14 @@
 #define _XOPEN_SOURCE 700
 
 #include <hdf5/serial/hdf5.h>
+#include <math.h>
 #include <signal.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/resource.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include "fsutil.h"
 #include "gd_test.h"
@@ -579,6 +581,96 @@ static void outdir_checks(void) {
   gdi_fs_remove_tree(dir);
 }
 
+/* HDF5's shuffle (gdi_shuffle8, SSE2 where there is one) against byte b of value i taken
+   one at a time, from the least significant: whole groups of 16 and the rest */
+static void shuffle_bytes(void) {
+  static const size_t ns[] = {8192, 8192 + 13, 16, 5, 1, 0};
+  static double col[8192 + 13];
+  static unsigned char got[8 * (8192 + 13)];
+  for (size_t i = 0; i < sizeof col / sizeof col[0]; i++) col[i] = value(i, 7);
+  for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+    size_t n = ns[k], bad = 0;
+    memset(got, 0xA5, sizeof got);
+    gdi_shuffle8(col, n, got);
+    for (size_t i = 0; i < n; i++) {
+      uint64_t u;
+      memcpy(&u, &col[i], sizeof u);
+      for (int b = 0; b < 8; b++) bad += got[(size_t)b * n + i] != (unsigned char)(u >> (8 * b));
+    }
+    bad += n < 8192 && got[8 * n] != 0xA5; /* nothing written past the planes */
+    GD_CHECK_EQ_INT((long)bad, 0L);
+  }
+}
+
+/* gdi_adler32 against zlib's adler32: lengths across its 32-byte groups and its reduction
+   blocks, random bytes and all 0xFF (the largest sums), from 1 and continued */
+static void adler_sums(void) {
+  static unsigned char buf[3 * 5536 + 100];
+  static const size_t ns[] = {0, 1, 31, 32, 33, 5535, 5536, 5537, 5552, 11072, 65536 / 4,
+                              sizeof buf};
+  for (int fillk = 0; fillk < 2; fillk++) {
+    uint64_t r = 0x2545F4914F6CDD1DULL;
+    for (size_t i = 0; i < sizeof buf; i++) {
+      r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+      buf[i] = fillk ? 0xFF : (unsigned char)(r >> 56);
+    }
+    for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+      size_t n = ns[k];
+      GD_CHECK(gdi_adler32(1, buf, n) == (uint32_t)adler32(1, buf, (uInt)n));
+      uint32_t part = (uint32_t)adler32(1, buf, 7);
+      GD_CHECK(gdi_adler32(part, buf + 7, n - (n > 7 ? 7 : n)) ==
+               (uint32_t)adler32(part, buf + 7, (uInt)(n - (n > 7 ? 7 : n))));
+    }
+  }
+}
+
+/* one value through gdi_format_g17 and snprintf's %.17g: the same characters */
+static size_t g17_mismatches;
+static void g17_same(double x) {
+  char a[40], b[40];
+  int la = gdi_format_g17(x, a), lb = snprintf(b, sizeof b, "%.17g", x);
+  if (la == lb && strcmp(a, b) == 0) return;
+  if (g17_mismatches++ < 5) fprintf(stderr, "  %%.17g of %a: %s, snprintf %s\n", x, a, b);
+}
+
+/* gdi_format_g17 gives printf's bytes: zeros, infinities, NaN, extremes and subnormals (the
+   C library's way), every power of ten and its neighbours (the choice of form at 1e-5,
+   1e-4, 1e16, 1e17 and a carry into the next decade), halfway cases (ties to even: an
+   integer of 53 bits over a small power of two), random bit patterns and random decimals */
+static void format_g17(void) {
+  const double special[] = {0.0, -0.0, 1.0, -1.0, 0.1, 0.5, 123.0, 1e-4, 1e-5, 1e16, 1e17,
+                            9.9999999999999999e-5, 99999999999999999.0, 1e-16, 2.5e-16,
+                            5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                            (double)INFINITY, -(double)INFINITY, (double)NAN};
+  for (size_t i = 0; i < sizeof special / sizeof special[0]; i++) {
+    g17_same(special[i]);
+    g17_same(nextafter(special[i], 1e300));
+    g17_same(nextafter(special[i], -1e300));
+  }
+  for (int k = -330; k <= 310; k++) {
+    double p = pow(10.0, k);
+    g17_same(p);
+    g17_same(-p);
+    g17_same(nextafter(p, 0.0));
+    g17_same(nextafter(p, (double)INFINITY));
+  }
+  uint64_t r = 0x853C49E6748FEA9BULL;
+  for (int i = 0; i < 100000; i++) {
+    r = r * 6364136223846793005ULL + 1442695040888963407ULL;
+    uint64_t u = r ^ (r >> 29);
+    double x;
+    memcpy(&x, &u, sizeof x);
+    g17_same(x);
+    g17_same(ldexp((double)(u >> 11), -(int)(r >> 58)));  /* ties near 2^53 */
+    g17_same(ldexp((double)(u >> 11), (int)(r >> 56) - 200)); /* the columns' range */
+    char text[48];
+    snprintf(text, sizeof text, "%llu.%03llue%d", (unsigned long long)(u % 100000000000000000ULL),
+             (unsigned long long)((u >> 7) % 1000), (int)(r >> 58) - 40);
+    g17_same(strtod(text, NULL));
+  }
+  GD_CHECK_EQ_INT((long)g17_mismatches, 0L);
+}
+
 int main(void) {
   /* the column table */
   GD_CHECK_EQ_INT(GD_COLUMNS, 32);
@@ -623,5 +715,8 @@ int main(void) {
   bad_files();
   read_columns();
   outdir_checks();
+  shuffle_bytes();
+  adler_sums();
+  format_g17();
   return gd_test_summary();
 }
