@@ -148,7 +148,11 @@ int gdi_loop_run(gdi_loop *L, gd_error *err) {
   if (L->strobed && L->strobe != GD_STROBE_DRIVE) L->level = (double)L->k * L->angle;
   while (L->n < L->nsteps) {
     if (stop_raised(L)) break;
-    if (!L->acc.have_switches0) gdi_stats_before_step(&L->acc, (double)(L->n + 1) * L->dt, L->sim);
+    /* the window's start counters, taken before the step that crosses it (the test inline:
+       a call at every step before the window otherwise) */
+    double t_next = (double)(L->n + 1) * L->dt;
+    if (!L->acc.have_switches0 && t_next > L->acc.from)
+      gdi_stats_before_step(&L->acc, t_next, L->sim);
     const gd_state *now = gd_sim_state(L->sim);
     gdi_state_scalars(&sa, now);
     /* and gear 1's angle and rate, an angle strobe's cubic of the step */

@@ -30,19 +30,6 @@ void gdi_stats_before_step(gdi_stats *a, double t_next, const gd_sim *sim) {
   a->have_switches0 = 1;
 }
 
-void gdi_state_scalars(gd_state *dst, const gd_state *src) {
-  dst->t = src->t;
-  dst->T1 = src->T1;
-  dst->T2 = src->T2;
-  dst->k_m = src->k_m;
-  dst->p = src->p;
-  dst->h = src->h;
-  dst->mesh_force = src->mesh_force;
-  dst->dte = src->dte;
-  dst->contact = src->contact;
-  dst->load_high = src->load_high;
-}
-
 /* running extremes m = min(m, x), M = max(m, x) as compare-and-select (minsd/maxsd, and
    minpd/maxpd over the DOF loops) instead of libm's fmin/fmax calls: a run stops at the
    first non-finite state, so fmin's NaN rule is not needed (a NaN x leaves m as it is) */
@@ -99,7 +86,8 @@ static void dte_add(gdi_stats *a, double x, double w) {
 void gdi_stats_step(gdi_stats *a, const gd_state *sa, const gd_state *sb) {
   /* time-weighted integrals over the part of the step inside the window */
   if (sb->t >= a->from) {
-    double w = sb->t - fmax(sa->t, a->from);
+    /* fmax's value (neither is NaN), without its libm call */
+    double w = sb->t - (sa->t > a->from ? sa->t : a->from);
     if (w > 0) {
       a->weight += w;
       if (a->b > 0) a->gap_time += 0.5 * w * ((sa->contact == 0) + (sb->contact == 0));

@@ -80,8 +80,19 @@ void gdi_stats_fatigue(const gdi_stats *a, gd_fatigue *out);
 void gdi_stats_step(gdi_stats *a, const gd_state *sa, const gd_state *sb);
 
 /* copy the scalars of src (t, torques, mesh values, dte, flags) into dst, not q, v, a: what
-   gdi_stats_step reads of the previous state */
-void gdi_state_scalars(gd_state *dst, const gd_state *src);
+   gdi_stats_step reads of the previous state (inline: the loop does it at every step) */
+static inline void gdi_state_scalars(gd_state *dst, const gd_state *src) {
+  dst->t = src->t;
+  dst->T1 = src->T1;
+  dst->T2 = src->T2;
+  dst->k_m = src->k_m;
+  dst->p = src->p;
+  dst->h = src->h;
+  dst->mesh_force = src->mesh_force;
+  dst->dte = src->dte;
+  dst->contact = src->contact;
+  dst->load_high = src->load_high;
+}
 
 /* the results at the end of the run; end: the sim's counters then, static_force: N */
 void gdi_stats_finish(const gdi_stats *a, const gd_sim_stats *end, double static_force,
