@@ -1,7 +1,8 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /* test_fatigue.c: the rainflow count against ASTM E1049-85's worked example, a cosine's
-   cycles, the bounded residue, the online accumulator against the array function, the load
-   duration distribution of a triangle wave, the damage-equivalent load's closed form, and
+   cycles, the bounded residue, the online accumulator against the array function, the count
+   of the turning points alone against every sample's, the load duration distribution of a
+   triangle wave, the damage-equivalent load's closed form, and
    the spectra through summary.json */
 #define _XOPEN_SOURCE 700
 
@@ -149,6 +150,74 @@ static void check_online_equals_array(void) {
   free(x);
 }
 
+/* the count of x[0..n) against the count of its turning points only (the first sample, each
+   end of a monotone run, plateaus collapsed, the last sample): a sample that continues the
+   signal's direction, or repeats it, only moves the run's end, so both counts are the same
+   to the bit, the residue and the capped half cycles too */
+static int turning_points_same(const double *x, size_t n, double *y) {
+  size_t m = 0;
+  int dir = 0;
+  y[m++] = x[0];
+  for (size_t i = 1; i < n; i++) {
+    if (x[i] == y[m - 1]) continue;
+    int d = x[i] > y[m - 1] ? 1 : -1;
+    if (d == dir) {
+      y[m - 1] = x[i];
+    } else {
+      y[m++] = x[i];
+      dir = d;
+    }
+  }
+  gd_rainflow *a = malloc(sizeof *a), *b = malloc(sizeof *b);
+  int same = 0;
+  if (a && b) {
+    gd_rainflow_init(a, 8.738);
+    gd_rainflow_init(b, 8.738);
+    for (size_t i = 0; i < n; i++) gd_rainflow_add(a, x[i]);
+    for (size_t i = 0; i < m; i++) gd_rainflow_add(b, y[i]);
+    gd_rainflow_finish(a);
+    gd_rainflow_finish(b);
+    same = memcmp(a, b, sizeof *a) == 0 && a->half_cycles > 0 && m < n;
+  }
+  free(a);
+  free(b);
+  return same;
+}
+
+/* random walks on a coarse grid (steps of -2 to 2 levels: runs, plateaus, plateaus at the
+   turns), some with long plateaus, and a swing that narrows (its reversals never close: the
+   capped stack) */
+static void check_turning_points(void) {
+  enum { N = 100000 };
+  double *x = malloc(N * sizeof *x), *y = malloc(N * sizeof *y);
+  if (!x || !y) {
+    free(x);
+    free(y);
+    GD_CHECK(0);
+    return;
+  }
+  unsigned long long s = 0x9E3779B97F4A7C15ULL;
+  for (int k = 0; k < 4; k++) {
+    double v = 0.0;
+    for (int i = 0; i < N; i++) {
+      s ^= s << 13;
+      s ^= s >> 7;
+      s ^= s << 17;
+      int step = (int)(s % 5) - 2, hold = k >= 2 && (s >> 20) % 50 == 0;
+      if (!hold) v += 0.25 * step;
+      x[i] = v;
+      if (hold) /* a plateau of up to 200 samples */
+        for (int j = (int)((s >> 30) % 200); j > 0 && i + 1 < N; j--) x[++i] = v;
+    }
+    GD_CHECK(turning_points_same(x, N, y));
+  }
+  for (int i = 0; i < N; i++) /* 3 samples a half swing, the first two equal */
+    x[i] = (i / 3 % 2 ? 1.0 : -1.0) * (1.0 + (double)(N / 3 - i / 3)) * (i % 3 == 2 ? 1.0 : 0.5);
+  GD_CHECK(turning_points_same(x, N, y));
+  free(x);
+  free(y);
+}
+
 /* a triangle wave sampled at its bins' midpoints spends the same time in each bin; at a
    constant speed of one revolution per second the revolutions equal the seconds */
 static void check_ldd_triangle(void) {
@@ -270,6 +339,7 @@ int main(void) {
   check_cosine();
   check_bounded_residue();
   check_online_equals_array();
+  check_turning_points();
   check_ldd_triangle();
   check_summary_round_trip();
   if (!getenv("GD_TEST_KEEP")) gdi_fs_remove_tree(root);
