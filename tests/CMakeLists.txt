@@ -65,3 +65,12 @@ set_tests_properties(test_case_set_core_vs_full PROPERTIES LABELS unit TIMEOUT 3
 if(TARGET test_gear_orbit)
   target_link_libraries(test_gear_orbit PRIVATE PkgConfig::LAPACKE)
 endif()
+
+# the report's phase-portrait drawing (cli/report/plot.c, decimate.c) against PLplot's
+# memcairo device: the pixels of the report's layer against every segment drawn
+if(TARGET test_plot_layer)
+  target_sources(test_plot_layer PRIVATE ${PROJECT_SOURCE_DIR}/cli/report/plot.c
+                                         ${PROJECT_SOURCE_DIR}/cli/report/decimate.c)
+  target_include_directories(test_plot_layer PRIVATE ${PROJECT_SOURCE_DIR}/cli/report)
+  target_link_libraries(test_plot_layer PRIVATE PkgConfig::PLPLOT)
+endif()

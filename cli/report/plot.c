@@ -32,6 +32,20 @@ static void set_palette(void) {
   for (int i = 0; i < PLOT_NCOLOURS; i++) plscol0a(i, rgb[i][0], rgb[i][1], rgb[i][2], 1.0);
 }
 
+/* on the new stream whose device is set: the report's background, palette and text sizes,
+   one page drawn by draw, the stream ended */
+static void run_page(plot_draw_fn draw, void *ctx) {
+  plscolbg(255, 255, 255);
+  set_palette();
+  plinit();
+  pladv(0);
+  /* character height for a 1200-pixel-wide page (PLplot's default reads too large) */
+  plschr(0.0, TEXT_SCALE);
+  plssym(0.0, 1.0);
+  draw(ctx);
+  plend1();
+}
+
 /* draw one figure with device dev into path; 0 or -1 */
 static int draw_one(const char *dev, const char *path, int width, int height, plot_draw_fn draw,
                     void *ctx, char *msg, size_t msgsz) {
@@ -46,15 +60,7 @@ static int draw_one(const char *dev, const char *path, int width, int height, pl
   plsdev(dev);
   plsfnam(path);
   plsetopt("geometry", geometry);
-  plscolbg(255, 255, 255);
-  set_palette();
-  plinit();
-  pladv(0);
-  /* character height for a 1200-pixel-wide page (PLplot's default reads too large) */
-  plschr(0.0, TEXT_SCALE);
-  plssym(0.0, 1.0);
-  draw(ctx);
-  plend1();
+  run_page(draw, ctx);
   struct stat st;
   if (stat(path, &st) != 0 || st.st_size == 0) {
     snprintf(msg, msgsz, "%s: PLplot (%s) wrote no figure", path, dev);
@@ -166,6 +172,15 @@ void plot_line(size_t n, const double *x, plot_unit ux, double xoff, const doubl
   }
   plwidth(1.0);
   plcol0(PLOT_BLACK);
+}
+
+void plot_line_strokes(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
+                       plot_unit uy, double yoff, int colour, double width, size_t stroke) {
+  if (stroke < 1) stroke = 1;
+  for (size_t i = 0; i + 1 < n; i += stroke) {
+    size_t m = n - i < stroke + 1 ? n - i : stroke + 1;
+    plot_line(m, x + i, ux, xoff, y + i, uy, yoff, colour, width);
+  }
 }
 
 void plot_points(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
@@ -306,3 +321,113 @@ void plot_runs(size_t n, const double *x, plot_unit ux, double xoff, const doubl
   }
 }
 
+
+/* ---- raster layers ---- */
+
+int plot_layer_render(plot_layer *layer, int width, int height, int colour, plot_draw_fn draw,
+                      void *ctx, char *msg, size_t msgsz) {
+  memset(layer, 0, sizeof *layer);
+  size_t npx = (size_t)width * (size_t)height;
+  /* memcairo draws into the caller's RGB bytes as they are: a white page */
+  unsigned char *rgb = malloc(3 * npx);
+  layer->alpha = malloc(npx);
+  if (!rgb || !layer->alpha) {
+    free(rgb);
+    plot_layer_free(layer);
+    snprintf(msg, msgsz, "out of memory for a %dx%d figure layer", width, height);
+    return -1;
+  }
+  memset(rgb, 255, 3 * npx);
+  PLINT prev = 0, strm = 0;
+  plgstrm(&prev);
+  plmkstrm(&strm);
+  if (strm < 0) {
+    free(rgb);
+    plot_layer_free(layer);
+    snprintf(msg, msgsz, "PLplot could not open a new stream");
+    return -1;
+  }
+  plsdev("memcairo");
+  plsmem(width, height, rgb);
+  run_page(draw, ctx);
+  plsstrm(prev);
+  /* the opacity from the channel where the colour differs most from white */
+  PLINT r, g, b;
+  PLFLT a;
+  plgcol0a(colour, &r, &g, &b, &a);
+  int c[3] = {r, g, b}, k = 0;
+  for (int m = 1; m < 3; m++)
+    if (c[m] < c[k]) k = m;
+  double range = 255.0 - c[k];
+  for (size_t p = 0; p < npx; p++) {
+    double op = range > 0 ? (255.0 - rgb[3 * p + (size_t)k]) / range : 0.0;
+    long q = lround(255.0 * op);
+    layer->alpha[p] = (uint8_t)(q < 0 ? 0 : (q > 255 ? 255 : q));
+  }
+  free(rgb);
+  layer->width = width;
+  layer->height = height;
+  layer->colour = colour;
+  return 0;
+}
+
+void plot_layer_draw(const plot_layer *layer) {
+  if (!layer->alpha) return;
+  int w = layer->width, h = layer->height;
+  /* the rows and columns that hold anything */
+  int i0 = w, i1 = -1, r0 = h, r1 = -1;
+  for (int r = 0; r < h; r++)
+    for (int i = 0; i < w; i++)
+      if (layer->alpha[(size_t)r * (size_t)w + (size_t)i]) {
+        if (i < i0) i0 = i;
+        if (i > i1) i1 = i;
+        if (r < r0) r0 = r;
+        if (r > r1) r1 = r;
+      }
+  if (i1 < 0) return;
+  int nx = i1 - i0 + 1, ny = r1 - r0 + 1;
+  PLFLT **z = NULL;
+  plAlloc2dGrid(&z, nx, ny);
+  if (!z) return;
+  /* cell (i, j) is the pixel of column i0 + i and row r1 - j (PLplot's y points up); an
+     empty pixel lies below the range and is not drawn */
+  for (int i = 0; i < nx; i++)
+    for (int j = 0; j < ny; j++) {
+      uint8_t op = layer->alpha[(size_t)(r1 - j) * (size_t)w + (size_t)(i0 + i)];
+      z[i][j] = op ? (op + 0.5) / 256.0 : -1.0;
+    }
+  /* cmap1: the colour at opacity k / 255 in entry k */
+  PLINT cr, cg, cb;
+  PLFLT ca;
+  plgcol0a(layer->colour, &cr, &cg, &cb, &ca);
+  PLINT rr[256], gg[256], bb[256];
+  PLFLT aa[256];
+  for (int k = 0; k < 256; k++) {
+    rr[k] = cr;
+    gg[k] = cg;
+    bb[k] = cb;
+    aa[k] = k / 255.0;
+  }
+  plscmap1a(rr, gg, bb, aa, 256);
+  PLFLT vx0, vx1, vy0, vy1, wx0, wx1, wy0, wy1;
+  plgvpd(&vx0, &vx1, &vy0, &vy1);
+  plgvpw(&wx0, &wx1, &wy0, &wy1);
+  /* the whole page in pixels, y up: PLplot's cairo devices spread the normalised page over
+     width + 1 and height + 1 pixel widths, so that this window puts cell (i, j) of the
+     image on the pixel [i, i + 1] x [j, j + 1] exactly (the rasterised image is drawn
+     without antialiasing: each cell fills the one pixel whose centre it holds) */
+  plvpor(0.0, 1.0, 0.0, 1.0);
+  plwind(0.0, w + 1.0, 0.0, h + 1.0);
+  double x0 = i0, y0 = h - 1 - r1;
+  /* values map to cmap1 as they are (plimage would stretch them over their own range) */
+  plimagefr((const PLFLT *const *)z, nx, ny, x0, x0 + nx, y0, y0 + ny, 0.0, 1.0, 0.0, 1.0, NULL,
+            NULL);
+  plFree2dGrid(z, nx, ny);
+  plvpor(vx0, vx1, vy0, vy1);
+  plwind(wx0, wx1, wy0, wy1);
+}
+
+void plot_layer_free(plot_layer *layer) {
+  free(layer->alpha);
+  layer->alpha = NULL;
+}

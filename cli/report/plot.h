@@ -55,6 +55,17 @@ void plot_page_title(const char *title);
 void plot_line(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
                plot_unit uy, double yoff, int colour, double width);
 
+/* the same polyline in strokes of `stroke` segments (>= 1), consecutive strokes sharing
+   their end point: cairo's scan conversion of one stroke grows with the edges it holds at
+   once, so a dense trajectory of long segments rasterises several times faster in short
+   strokes (where a stroke crosses itself it covers a pixel once; separate strokes
+   accumulate there) */
+void plot_line_strokes(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
+                       plot_unit uy, double yoff, int colour, double width, size_t stroke);
+
+/* the stroke length of the phase portraits' trajectories */
+enum { PLOT_TRAJECTORY_STROKE = 32 };
+
 /* n dots (filled circles of the given size, 1 = default) */
 void plot_points(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
                  plot_unit uy, double yoff, int colour, double size);
@@ -88,5 +99,28 @@ void plot_note(double fx, double fy, const char *text);
 /* draw the runs of n entries (as plot_path_decimate writes them) as polylines */
 void plot_runs(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
                plot_unit uy, double yoff, int colour, double width);
+
+/* ---- a raster layer of one colour (a trajectory of millions of segments) ----
+
+   plot_layer_render runs draw in a page of width x height pixels of its own (PLplot's
+   memcairo device: cairo's image rasteriser, as pngcairo's, on white) and keeps, per pixel,
+   the opacity a of the one colour the drawing uses (recovered from the pixel's value
+   v = 255 - a (255 - c) in the channel of the colour farthest from white); nothing of the
+   drawing is retained but those width x height bytes. plot_layer_draw composites the layer
+   onto the current page (of the same size) as an image of that colour with opacity a per
+   pixel, each image cell on its pixel: the pixels come out as the drawing would have made
+   them on the page, to the rounding of the 8-bit opacity, while an SVG holds one image
+   instead of every segment. */
+typedef struct plot_layer {
+  int width, height;
+  int colour;         /* the drawing's colour (enum plot_colour) */
+  uint8_t *alpha;     /* width x height opacities, row 0 at the top of the page */
+} plot_layer;
+
+/* 0, or -1 with a message in msg (out of memory, PLplot could not open a stream) */
+int plot_layer_render(plot_layer *layer, int width, int height, int colour, plot_draw_fn draw,
+                      void *ctx, char *msg, size_t msgsz);
+void plot_layer_draw(const plot_layer *layer);
+void plot_layer_free(plot_layer *layer);
 
 #endif

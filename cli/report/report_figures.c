@@ -13,14 +13,6 @@
 #include "cli.h"
 #include "figures.h"
 
-/* decimation grid of the phase portraits: cells per pixel of the panel */
-#define PHASE_CELLS_PER_PIXEL 2.0
-/* a cell counts as covered after this many kept segments through it: the lines are thin
-   (0.6) and antialiased, so a pixel crossed once is drawn only partly; a region the
-   trajectory fills reads as solid in the full figure because many passes stack up there,
-   and four passes per half-pixel cell reproduce that (1 - (1 - a)^8 per pixel) */
-#define PHASE_DEPTH 4
-
 /* first row with t >= t0 (binary search, t increasing) */
 static size_t row_at(const gd_series *s, int ct, double t0) {
   size_t lo = 0, hi = s->n;
@@ -252,7 +244,38 @@ typedef struct phase_fig {
   double vmean;         /* mean rate over the steady state (rotation only) */
   char title[256], xname[96], yname[96];
   double seg;           /* s, the light-blue segment */
+  /* the steady-state trajectory and the Poincaré dots as raster layers, rendered at the
+     first draw (the PNG's) and composited into both files */
+  plot_layer layer, dots;
+  bool layer_tried;
+  /* what the layer's own page draws: the panel's window and the trajectory */
+  double xlo, xhi, ylo, yhi;
+  plot_unit uq, uv;
+  double voff;
 } phase_fig;
+
+/* the steady-state trajectory, every segment, in the panel's window: drawn into the raster
+   layer of the figure (an image surface, which keeps nothing of what it draws) */
+static void draw_phase_trajectory(void *ctx) {
+  phase_fig *f = ctx;
+  case_data *d = f->d;
+  const double *q = d->ts.col[f->cq], *v = d->ts.col[f->cv];
+  size_t i0 = d->i_ss, i1 = d->ts.n;
+  plot_panel(0, 0, 1, 1);
+  plwind(f->xlo, f->xhi, f->ylo, f->yhi);
+  plot_line_strokes(i1 - i0, q + i0, f->uq, 0.0, v + i0, f->uv, f->voff, PLOT_DARKBLUE, 0.6,
+                    PLOT_TRAJECTORY_STROKE);
+}
+
+/* the Poincaré samples, every one, in the panel's window: drawn into their layer */
+static void draw_phase_dots(void *ctx) {
+  phase_fig *f = ctx;
+  case_data *d = f->d;
+  plot_panel(0, 0, 1, 1);
+  plwind(f->xlo, f->xhi, f->ylo, f->yhi);
+  plot_points(d->pc.n, d->pc.col[f->cq], f->uq, 0.0, d->pc.col[f->cv], f->uv, f->voff,
+              PLOT_BLACK, 0.9);
+}
 
 static void draw_phase(void *ctx) {
   phase_fig *f = ctx;
@@ -280,45 +303,32 @@ static void draw_phase(void *ctx) {
   plot_panel(0, 0, 1, 1);
   plot_axes ax = {xlo, xhi, ylo, yhi, xl, yl, NULL};
   plot_axes_draw(&ax);
-  /* the steady-state trajectory and the Poincaré dots, decimated to what a grid of two cells
-     per pixel of the panel can show (retraced cycles and filled regions cost only the cells
-     they cover); the same points go into the PNG and the SVG */
-  PLFLT vx0, vx1, vy0, vy1;
-  plgvpd(&vx0, &vx1, &vy0, &vy1);
-  int nx = (int)ceil(PHASE_CELLS_PER_PIXEL * (vx1 - vx0) * FIG_W);
-  int ny = (int)ceil(PHASE_CELLS_PER_PIXEL * (vy1 - vy0) * FIG_H);
-  /* the window in SI units, as the data are */
-  double wx0 = xlo / uq.factor, wx1 = xhi / uq.factor;
-  double wy0 = ylo / uv.factor + voff, wy1 = yhi / uv.factor + voff;
-  plot_path path;
-  size_t cap = 4 * PLOT_COLUMNS;
-  if (plot_path_init(&path, wx0, wx1, wy0, wy1, nx, ny, PHASE_DEPTH, i1 - i0) == 0) {
-    while (!path.done) {
-      size_t m = plot_path_decimate(&path, i1 - i0, q + i0, v + i0, d->dx, d->dy, cap);
-      plot_runs(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_DARKBLUE, 0.6);
-    }
-    plot_path_free(&path);
-  } else {
-    plot_line(i1 - i0, q + i0, uq, 0.0, v + i0, uv, voff, PLOT_DARKBLUE, 0.6);
+  /* the steady-state trajectory: a raster layer of the panel's pixels, so that a figure
+     holds one image whatever the run's length (doc/report.md, "Phase portraits at bounded
+     memory") */
+  f->xlo = xlo;
+  f->xhi = xhi;
+  f->ylo = ylo;
+  f->yhi = yhi;
+  f->uq = uq;
+  f->uv = uv;
+  f->voff = voff;
+  if (!f->layer_tried) {
+    char msg[256];
+    f->layer_tried = true;
+    if (plot_layer_render(&f->layer, FIG_W, FIG_H, PLOT_DARKBLUE, draw_phase_trajectory, f, msg,
+                          sizeof msg) != 0 ||
+        (d->pc.n > 0 && plot_layer_render(&f->dots, FIG_W, FIG_H, PLOT_BLACK, draw_phase_dots, f,
+                                          msg, sizeof msg) != 0))
+      report_error("%s: %s", d->rc->outdir, msg);
   }
+  plot_layer_draw(&f->layer);
   /* the last 0.1 s of the run, over the whole trajectory */
   size_t j0 = row_at(&d->ts, d->c_t, d->t1 - f->seg);
   if (j0 < i0) j0 = i0;
   plot_line(i1 - j0, q + j0, uq, 0.0, v + j0, uv, voff, PLOT_LIGHTBLUE, 1.3);
-  /* the Poincaré samples: one dot per cell (a dot covers several cells) */
-  if (d->pc.n > 0) {
-    const double *pq = d->pc.col[f->cq], *pv = d->pc.col[f->cv];
-    if (plot_path_init(&path, wx0, wx1, wy0, wy1, nx, ny, PHASE_DEPTH, 0) == 0) {
-      for (size_t k = 0; k < d->pc.n; k += cap) {
-        size_t len = d->pc.n - k < cap ? d->pc.n - k : cap;
-        size_t m = plot_path_points(&path, len, pq + k, pv + k, d->dx, d->dy);
-        plot_points(m, d->dx, uq, 0.0, d->dy, uv, voff, PLOT_BLACK, 0.9);
-      }
-      plot_path_free(&path);
-    } else {
-      plot_points(d->pc.n, pq, uq, 0.0, pv, uv, voff, PLOT_BLACK, 0.9);
-    }
-  }
+  /* the Poincaré samples over both */
+  plot_layer_draw(&f->dots);
   char seg_label[64], pc_label[64];
   snprintf(seg_label, sizeof seg_label, "the last %.2g s of the run", f->seg);
   snprintf(pc_label, sizeof pc_label, "Poincaré map (%zu points, one per drive period)", d->pc.n);
@@ -675,6 +685,9 @@ static int phase_figures(const char *stage, case_data *d) {
              "Poincaré samples at the drive period (black)%s.",
              dofs[k].what, pf.rotation ? "; angle relative to the initial rolling, rate less its mean" : "");
     status |= report_draw_figure(stage, rc, name, caption, FIG_H, draw_phase, &pf);
+    if (pf.layer_tried && (!pf.layer.alpha || (d->pc.n > 0 && !pf.dots.alpha))) status = -1;
+    plot_layer_free(&pf.layer);
+    plot_layer_free(&pf.dots);
   }
   return status;
 }
