@@ -23,6 +23,15 @@
 
 enum { W = 1200, H = 800 };
 
+/* under LeakSanitizer: the font caches fontconfig and pango keep for PLplot's cairo text, and
+   what libltdl keeps of the drivers PLplot loads, are never freed by design; they are not
+   geardyn's leaks (the same list as tests/cli/test_report.sh's) */
+const char *__lsan_default_suppressions(void);
+__attribute__((visibility("default"))) const char *__lsan_default_suppressions(void) {
+  return "leak:libfontconfig.so\nleak:libpango\nleak:libcairo\nleak:libglib\nleak:libgobject\n"
+         "leak:libharfbuzz\nleak:libltdl.so\n";
+}
+
 /* the report's portrait line width (cli/report/report_figures.c) */
 #define WIDTH 0.6
 
