@@ -38,11 +38,13 @@ typedef struct case_data {
   double level1;      /* N m, its high level (1 + torque_step_ratio) T2(0) */
   const char *sliding; /* what the load law does on its threshold, for the captions */
   bool filippov;      /* load.sliding: filippov, no band: T2 between the levels is sliding */
+  bool series_done;   /* the time-series figures are drawn: of the columns all figures use,
+                         only t is kept from here (report_case_columns frees the others) */
 } case_data;
 
 /* make the columns cols[0..ncols-1] (indices; -1 ignored) of both series of d present,
    reading them from the OUTDIR, and free every other column but those all figures use
-   (report_columns); 0, or -1 after printing why */
+   (report_columns; once d->series_done, t alone); 0, or -1 after printing why */
 int report_case_columns(case_data *d, const int *cols, size_t ncols);
 
 /* the index of time-series column name, -1 if none */

@@ -420,8 +420,11 @@ static void case_data_free(case_data *d) {
   free(d->dy);
 }
 
-/* the columns of both series that every figure of the case uses (report_columns reads them) */
+/* the columns of both series that every figure of the case uses (report_columns reads them);
+   after the time-series figures, t alone (the phase portraits and the spectra need no more of
+   them, and a long run's columns are the report's memory) */
 static bool base_column(const case_data *d, int c) {
+  if (d->series_done) return c == d->c_t;
   return c == d->c_t || c == d->c_T1 || c == d->c_T2 || c == d->c_h || c == d->c_dthx2;
 }
 
@@ -696,6 +699,7 @@ int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_se
   case_data d;
   if (case_data_init(&d, rc, ts, pc) != 0) return -1;
   int status = series_figures(stage, &d);
+  d.series_done = true;
   status |= phase_figures(stage, &d);
   /* spectra, the Lyapunov convergence, k_m over one mesh period */
   status |= report_spectrum_figures(stage, &d);
