@@ -24,6 +24,14 @@ option(GD_BUILD_CLI "build the geardyn program" ON)
 option(GD_BUILD_BENCH "build the benchmarks" ON)
 option(BUILD_SHARED_LIBS "build libgeardyn as a shared library" OFF)
 option(GD_FUZZ "build libFuzzer targets (needs clang)" OFF)
+# the Python package (python/geardyn) and the shared library it loads; the fuzz build's
+# coverage-instrumented objects are for the fuzzers only
+if(GD_FUZZ)
+  set(GD_BUILD_PYTHON_DEFAULT OFF)
+else()
+  set(GD_BUILD_PYTHON_DEFAULT ON)
+endif()
+option(GD_BUILD_PYTHON "build the Python package and libgeardyn.so" ${GD_BUILD_PYTHON_DEFAULT})
 set(GD_FUZZ_SECONDS 60 CACHE STRING "seconds each fuzz target runs as a test")
 
 include(cmake/GdWarnings.cmake)
@@ -54,7 +62,17 @@ endif()
 configure_file(include/geardyn/gd_version.h.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/geardyn/gd_version.h @ONLY)
 
+# where `cmake --install` puts the Python package (Debian's python3 reads
+# PREFIX/lib/python3/dist-packages for PREFIX /usr) and the shared library it loads
+set(GD_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING
+    "install directory of the Python package geardyn, relative to the prefix")
+set(GD_PYTHON_LIBRARY_INSTALL_DIR ${CMAKE_INSTALL_LIBDIR}/geardyn CACHE STRING
+    "install directory of libgeardyn.so for the Python package, relative to the prefix")
+
 add_subdirectory(src)
+if(GD_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(GD_BUILD_CLI)
   add_subdirectory(cli)
 endif()

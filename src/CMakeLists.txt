@@ -55,6 +55,9 @@ endfunction()
 # the objects both libraries share, compiled once
 add_library(geardyn_common OBJECT ${GD_COMMON_SOURCES})
 gd_library_settings(geardyn_common)
+# the objects go into the shared library for Python too (CMAKE_POSITION_INDEPENDENT_CODE
+# already asks it of every target; the object libraries say it themselves)
+set_target_properties(geardyn_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(geardyn_common PRIVATE PkgConfig::LAPACKE GSL::gsl)
 if(GD_WITH_OPENMP)
   # compiled as the rest of the full library is (the shared sources hold no OpenMP construct,
@@ -71,19 +74,29 @@ add_library(geardyn_core $<TARGET_OBJECTS:geardyn_common> ${GD_CORE_ONLY_SOURCES
 gd_library_settings(geardyn_core)
 target_link_libraries(geardyn_core PRIVATE ${GD_CORE_LINK})
 
-add_library(geardyn $<TARGET_OBJECTS:geardyn_common> ${GD_FULL_ONLY_SOURCES})
-gd_library_settings(geardyn)
+# the full library's own objects, compiled once for the library and its shared twin (below)
+add_library(geardyn_full OBJECT ${GD_FULL_ONLY_SOURCES})
+set_target_properties(geardyn_full PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # zlib: the time-series writer deflates its chunks itself (io/series.c); Threads: its thread
-target_link_libraries(geardyn PRIVATE PkgConfig::FYAML PkgConfig::CJSON PkgConfig::FFTW
-  hdf5::hdf5 ZLIB::ZLIB Threads::Threads ${GD_CORE_LINK})
+set(GD_FULL_LINK PkgConfig::FYAML PkgConfig::CJSON PkgConfig::FFTW hdf5::hdf5 ZLIB::ZLIB
+    Threads::Threads ${GD_CORE_LINK})
 if(GD_WITH_OPENMP)
-  target_link_libraries(geardyn PRIVATE OpenMP::OpenMP_C)
-  target_compile_definitions(geardyn PRIVATE GD_WITH_OPENMP=1)
+  list(APPEND GD_FULL_LINK OpenMP::OpenMP_C)
 endif()
 if(MPI_C_FOUND)
-  target_link_libraries(geardyn PRIVATE MPI::MPI_C)
-  target_compile_definitions(geardyn PRIVATE GD_WITH_MPI=1)
+  list(APPEND GD_FULL_LINK MPI::MPI_C)
 endif()
+add_library(geardyn $<TARGET_OBJECTS:geardyn_common> $<TARGET_OBJECTS:geardyn_full>)
+foreach(target geardyn_full geardyn)
+  gd_library_settings(${target})
+  target_link_libraries(${target} PRIVATE ${GD_FULL_LINK})
+  if(GD_WITH_OPENMP)
+    target_compile_definitions(${target} PRIVATE GD_WITH_OPENMP=1)
+  endif()
+  if(MPI_C_FOUND)
+    target_compile_definitions(${target} PRIVATE GD_WITH_MPI=1)
+  endif()
+endforeach()
 
 foreach(lib geardyn geardyn_core)
   set_target_properties(${lib} PROPERTIES VERSION ${PROJECT_VERSION}
@@ -92,3 +105,24 @@ endforeach()
 install(TARGETS geardyn geardyn_core EXPORT geardynTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+
+# libgeardyn.so for the Python package (ctypes loads a shared library): the same objects as
+# libgeardyn, position-independent, so the package computes what the program computes. With
+# BUILD_SHARED_LIBS the library itself is that. It installs into a directory of its own under
+# the library directory, beside no static library that a -lgeardyn link would miss for it.
+set(GD_PYTHON_LIBRARY_TARGET "" PARENT_SCOPE)
+if(GD_BUILD_PYTHON)
+  if(BUILD_SHARED_LIBS)
+    set(GD_PYTHON_LIBRARY_TARGET geardyn PARENT_SCOPE)
+  else()
+    add_library(geardyn_shared SHARED $<TARGET_OBJECTS:geardyn_common>
+                $<TARGET_OBJECTS:geardyn_full>)
+    target_link_libraries(geardyn_shared PRIVATE ${GD_FULL_LINK})
+    set_target_properties(geardyn_shared PROPERTIES OUTPUT_NAME geardyn
+      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+      LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+    install(TARGETS geardyn_shared LIBRARY DESTINATION ${GD_PYTHON_LIBRARY_INSTALL_DIR}
+            NAMELINK_SKIP)
+    set(GD_PYTHON_LIBRARY_TARGET geardyn_shared PARENT_SCOPE)
+  endif()
+endif()
