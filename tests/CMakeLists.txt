@@ -65,3 +65,29 @@ set_tests_properties(test_case_set_core_vs_full PROPERTIES LABELS unit TIMEOUT 3
 if(TARGET test_gear_orbit)
   target_link_libraries(test_gear_orbit PRIVATE PkgConfig::LAPACKE)
 endif()
+
+# the Python package's suite (tests/python, pytest) against <build>/python. Debian's python3
+# first: python3-numpy and python3-pytest install for it (another python3 on PATH may lack
+# them). Only in builds without a sanitizer: there the library is instrumented and the
+# interpreter is not, and loading it through ctypes needs the sanitizer's runtime preloaded
+# into python3, whose own allocations LeakSanitizer would then report as the library's; the
+# library's memory is checked by its C tests under ASan and valgrind. RUN_SERIAL: its test
+# of two threads running at once needs both cores.
+if(GD_BUILD_PYTHON AND NOT GD_SANITIZE AND GD_BUILD_CLI)
+  if(EXISTS /usr/bin/python3)
+    set(GD_PYTHON_DEFAULT /usr/bin/python3)
+  else()
+    find_program(GD_PYTHON_DEFAULT python3)
+  endif()
+  set(GD_PYTHON ${GD_PYTHON_DEFAULT} CACHE FILEPATH "the python3 that runs tests/python")
+  if(GD_PYTHON)
+    add_test(NAME python_pytest
+             COMMAND ${GD_PYTHON} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python
+             WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python_pytest PROPERTIES LABELS python TIMEOUT 900 RUN_SERIAL TRUE
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;GEARDYN_PROGRAM=$<TARGET_FILE:geardyn_cli>;GEARDYN_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  else()
+    message(WARNING "no python3: the Python package's tests (tests/python) are not registered")
+  endif()
+endif()

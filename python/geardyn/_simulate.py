@@ -1,0 +1,260 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""geardyn.simulate and geardyn.read: a simulate run, in memory or into an OUTDIR, and the
+outputs of an OUTDIR read back."""
+from __future__ import annotations
+
+import ctypes
+import json
+import math
+import os
+import shutil
+import tempfile
+from ctypes import byref, c_double, c_size_t, c_void_p
+from typing import Any, Iterator, Optional, Union
+
+import numpy as np
+
+from . import _lib
+from ._case import Case, case_error
+from ._lib import GD_COLUMNS, GeardynError
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+COLUMNS: tuple[str, ...] = tuple(_lib.lib.gd_column_name(i).decode() for i in range(GD_COLUMNS))
+UNITS: dict[str, str] = {COLUMNS[i]: _lib.lib.gd_column_unit(i).decode()
+                         for i in range(GD_COLUMNS)}
+_INDEX = {name: i for i, name in enumerate(COLUMNS)}
+
+
+class Series:
+    """Rows of the time-series columns (t, y1 ... thx2, dy1 ... dthx2, T1, T2, k_m, p, h,
+    mesh_force, dte; SI units, UNITS gives them), held as one row-major (n, len(COLUMNS))
+    float64 array, .data. Item access gives a column as a view of it: s["y1"] (m)."""
+
+    def __init__(self, data: np.ndarray) -> None:
+        self.data = data
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.data[:, _INDEX[name]]
+        except KeyError:
+            raise KeyError(f"{name}: no such column; the columns are {', '.join(COLUMNS)}") \
+                from None
+
+    def __contains__(self, name: object) -> bool:
+        return name in _INDEX
+
+    def __len__(self) -> int:
+        return int(self.data.shape[0])
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(COLUMNS)
+
+    def keys(self) -> tuple[str, ...]:
+        return COLUMNS
+
+    @property
+    def units(self) -> dict[str, str]:
+        return UNITS
+
+    def __repr__(self) -> str:
+        return f"<geardyn.Series {len(self)} rows x {len(COLUMNS)} columns>"
+
+
+class Result(Series):
+    """What a simulate run gives: its time series (item access, r["y1"]: the column, m),
+    r.summary (summary.json as a dict), r.poincare (the Poincaré samples, a Series: what
+    poincare.csv holds), r.case (the Case run) and r.outdir (the OUTDIR written or read; None
+    for a run in memory). r.status is summary["status"]: "complete", "diverged" or
+    "interrupted"."""
+
+    def __init__(self, data: np.ndarray, summary: dict, poincare: Series, case: Case,
+                 outdir: Optional[str] = None, summary_text: Optional[str] = None) -> None:
+        super().__init__(data)
+        self.summary = summary
+        self.poincare = poincare
+        self.case = case
+        self.outdir = outdir
+        self.summary_text = summary_text
+
+    @property
+    def status(self) -> str:
+        return str(self.summary.get("status", ""))
+
+    def __repr__(self) -> str:
+        return (f"<geardyn.Result {self.status}: {len(self)} rows, "
+                f"{len(self.poincare)} Poincaré samples>")
+
+
+# ---------------------------------------------------------------- running
+
+def _check_case(case: Optional[Case]) -> Case:
+    if case is None:
+        return Case()
+    if not isinstance(case, Case):
+        raise TypeError(f"geardyn: expected a geardyn.Case, got {type(case).__name__}")
+    err = _lib.new_error()
+    rc = _lib.lib.gd_case_validate(case._ptr, byref(err))
+    if rc != _lib.GD_OK:
+        raise case_error(err, rc, case.path or "")
+    return case
+
+
+def _refusal(err: _lib.Error, case: Case, code: Optional[int] = None) -> Exception:
+    """The exception of a case the model or a run refuses: CaseError, as the program exits 2
+    for it (MemoryError when out of memory)."""
+    code = code if code is not None else (err.code or _lib.GD_EINVAL)
+    if code == _lib.GD_ENOMEM:
+        return MemoryError(_lib.message(err, code))
+    return case_error(err, code, case.path or "")
+
+
+def _rows_of_strobes(ptr: Any, n: int) -> np.ndarray:
+    if n == 0 or not ptr:
+        return np.empty((0, GD_COLUMNS))
+    return np.ctypeslib.as_array(ptr, shape=(n, GD_COLUMNS)).copy()
+
+
+def _simulate_memory(case: Case) -> Result:
+    lib = _lib.lib
+    err = _lib.new_error()
+    r = lib.gd_runner_create(case._ptr, None, byref(err))
+    if not r:
+        raise _refusal(err, case)
+    try:
+        n = int(lib.gd_runner_rows_total(r))
+        # the rows go straight from the library into this array: no copy
+        data = np.empty((n, GD_COLUMNS), dtype=np.float64)
+        written = c_size_t(0)
+        total = 0
+        rc = _lib.GD_OK
+        with _lib.Interruptible() as guard:
+            cb = guard.progress()
+            lib.gd_runner_set_stop(r, byref(guard.flag))
+            lib.gd_runner_set_progress(r, cb, None)
+            while total < n and not lib.gd_runner_done(r):
+                rc = lib.gd_runner_advance_rows(r, math.inf, data[total:].ctypes.data,
+                                                n - total, byref(written), byref(err))
+                total += written.value
+                if rc != _lib.GD_OK or written.value == 0:
+                    break
+            lib.gd_runner_set_progress(r, _lib.ProgressFn(), None)
+            lib.gd_runner_set_stop(r, None)
+            if guard.hit:
+                return None  # type: ignore[return-value]  # the guard raises KeyboardInterrupt
+        if rc not in (_lib.GD_OK, _lib.GD_EDIVERGE, _lib.GD_ENOCONV):
+            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        ptr = c_void_p()
+        rc2 = lib.gd_runner_summary_json(r, byref(ptr), byref(err))
+        if rc2 != _lib.GD_OK:
+            raise GeardynError(_lib.message(err, rc2), _lib.status_name(rc2))
+        text = _lib.take_text(ptr)
+        ns = c_size_t(0)
+        pc = _rows_of_strobes(lib.gd_runner_strobes(r, byref(ns)), ns.value)
+    finally:
+        lib.gd_runner_free(r)
+    return Result(data[:total], json.loads(text), Series(pc), case.copy(), None, text)
+
+
+def _run_outdir(case: Case, outdir: str, force: bool) -> None:
+    lib = _lib.lib
+    err = _lib.new_error()
+    opts = _lib.RunOpts()
+    opts.outdir = os.fsencode(outdir)
+    opts.force = force
+    # the case and the model first, then OUTDIR: as the program refuses them, before any work
+    m = lib.gd_model_create(case._ptr, byref(err))
+    if not m:
+        raise _refusal(err, case)
+    lib.gd_model_free(m)
+    rc = lib.gd_run_check_outdir(byref(opts), byref(err))
+    if rc != _lib.GD_OK:
+        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    res = _lib.RunResult()
+    with _lib.Interruptible() as guard:
+        cb = guard.progress()
+        opts.stop = ctypes.pointer(guard.flag)
+        opts.progress = cb
+        rc = lib.gd_run(case._ptr, byref(opts), byref(res), byref(err))
+    if rc not in (_lib.GD_OK, _lib.GD_EDIVERGE, _lib.GD_ENOCONV, _lib.GD_EINTERRUPT):
+        if rc in (_lib.GD_EINVAL, _lib.GD_ERANGE, _lib.GD_EFORMAT, _lib.GD_EGEOMETRY):
+            raise _refusal(err, case, rc)
+        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+
+
+def simulate(case: Optional[Case] = None, outdir: Optional[PathLike] = None, *,
+             force: bool = False) -> Result:
+    """Run case (None: the built-in default, Case()) as `geardyn simulate` does, with the
+    same bits.
+
+    Without outdir the run is held in memory: the library writes the time-series rows
+    straight into the result's array (no files, no copy). With outdir it writes OUTDIR as
+    `geardyn simulate CASE -o OUTDIR [--force]` does (case.yaml, timeseries.h5, poincare.csv,
+    summary.json) and reads it back. A bad case raises CaseError before any work; a run that
+    diverges is a result with status "diverged" (its rows up to there); Ctrl-C stops the run
+    within about 0.5 s and raises KeyboardInterrupt. The call releases the GIL."""
+    case = _check_case(case)
+    if outdir is None and _lib.has("gd_runner_create"):
+        return _simulate_memory(case)
+    if outdir is not None:
+        path = os.fspath(outdir)
+        _run_outdir(case, path, force)
+        return read(path)
+    tmp = tempfile.mkdtemp(prefix="geardyn-")
+    try:
+        _run_outdir(case, os.path.join(tmp, "run"), False)
+        res = read(os.path.join(tmp, "run"))
+        res.outdir = None
+        return res
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+# ---------------------------------------------------------------- reading an OUTDIR
+
+def read_series(outdir: PathLike, which: str = "timeseries") -> Series:
+    """OUTDIR's time series (which = "timeseries": timeseries.h5 or .csv) or its Poincaré
+    samples (which = "poincare": poincare.csv), as gd_series_read reads them."""
+    s = _lib.Series()
+    err = _lib.new_error()
+    rc = _lib.lib.gd_series_read(os.fsencode(os.fspath(outdir)), which.encode(), byref(s),
+                                 byref(err))
+    if rc != _lib.GD_OK:
+        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    try:
+        n = int(s.n)
+        data = np.empty((n, GD_COLUMNS), dtype=np.float64)
+        if n:
+            for i in range(GD_COLUMNS):
+                data[:, i] = np.ctypeslib.as_array(s.col[i], shape=(n,))
+    finally:
+        _lib.lib.gd_series_free(byref(s))
+    return Series(data)
+
+
+def read_case(outdir: PathLike) -> Case:
+    """OUTDIR/case.yaml as a Case."""
+    c = _lib.Case_t()
+    _lib.lib.gd_case_default(byref(c))
+    err = _lib.new_error()
+    rc = _lib.lib.gd_outdir_case(os.fsencode(os.fspath(outdir)), byref(c), byref(err))
+    if rc != _lib.GD_OK:
+        raise case_error(err, rc, os.path.join(os.fspath(outdir), "case.yaml"))
+    return Case._from_struct(c, os.path.join(os.fspath(outdir), "case.yaml"))
+
+
+def read(outdir: PathLike) -> Any:
+    """Load an OUTDIR of `geardyn simulate` (a Result: the time series, the Poincaré
+    samples, summary.json, the case) or of `geardyn sweep` (a SweepResult: the sweep table,
+    its Poincaré samples, the sweep's definition)."""
+    path = os.fspath(outdir)
+    if not os.path.isdir(path):
+        raise GeardynError(f"{path}: not an output directory", "GD_EIO")
+    if os.path.exists(os.path.join(path, "sweep.yaml")):
+        from ._commands import read_sweep
+        return read_sweep(path)
+    with open(os.path.join(path, "summary.json"), "rb") as f:
+        text = f.read().decode()
+    ts = read_series(path, "timeseries")
+    pc = read_series(path, "poincare")
+    return Result(ts.data, json.loads(text), pc, read_case(path), path, text)
