@@ -18,6 +18,10 @@ packages=(
   clang libclang-rt-14-dev            # libFuzzer targets
   valgrind
   python3             # the CLI tests parse JSON outputs with its json module
+  python3-numpy       # the Python package geardyn (python/geardyn): its arrays
+  python3-pytest      # the Python package's suite (tests/python)
+  python3-h5py        # which reads timeseries.h5 as a plain h5py user does
+  python3-matplotlib  # the figures of examples/python
 )
 if [ "${GD_WITH_BROWSER:-0}" = 1 ]; then
   packages+=(chromium)   # headless screenshot of the report

@@ -42,7 +42,8 @@ def main() -> None:
     pc = r.poincare
 
     fig, ax = plt.subplots(figsize=(8, 5.2), dpi=110)
-    ax.plot(y1 * 1e6, dy1 * 1e6, lw=0.25, color="#1f3f99", label="steady-state trajectory")
+    ax.plot(y1 * 1e6, dy1 * 1e6, lw=0.25, color="#1f3f99")
+    ax.plot([], [], lw=1.5, color="#1f3f99", label="steady-state trajectory")
     ax.plot(pc["y1"] * 1e6, pc["dy1"] * 1e6, "o", ms=2.5, color="black",
             label=f"Poincaré map ({len(pc)} points, one per drive period)")
     ax.set_xlabel("$y_1$ [µm]")
