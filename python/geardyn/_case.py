@@ -51,6 +51,9 @@ def case_error(err: _lib.Error, code: int, source: str = "") -> CaseError:
         m = re.match(_KEY + _NOTE, rest[len("--set: "):])
     else:
         m = re.match(r"(?:(?P<file>[^\n]*?):(?P<line>\d+): )?" + _KEY + _NOTE, rest)
+    if not m:
+        # an option's key: "continue: --param KEY: not a numeric case key ..."
+        m = re.search(r"--param " + _KEY, rest)
     if m:
         key = m.group("key")
         if "line" in m.groupdict() and m.group("line"):

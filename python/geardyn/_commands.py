@@ -64,8 +64,14 @@ def _json_call(name: str, case: Optional[Case], command: str) -> dict:
             raise _refusal(err, case, rc) if rc != _lib.GD_ENOMEM else MemoryError(
                 _lib.message(err, rc))
         return json.loads(_lib.take_text(ptr))
+    # the program reads the case from a file of its own: the refusals are made here first,
+    # in the words they have for this case, and "case" names this case's file, not that one
+    case.validate()
     with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
-        return json.loads(_run_program(case, [command, "--json"], tmp))
+        out = json.loads(_run_program(case, [command, "--json"], tmp))
+    if "case" in out:
+        out["case"] = case.path
+    return out
 
 
 def geometry(case: Optional[Case] = None) -> dict:
@@ -322,6 +328,7 @@ def orbit(case: Optional[Case] = None, *, periods: int = 1) -> dict:
         if rc != _lib.GD_OK:
             raise _refusal(err, case, rc)
         return json.loads(_lib.take_text(ptr))
+    case.validate()
     with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
         return json.loads(_run_program(case, ["orbit", "--periods", str(int(periods)),
                                               "--json"], tmp))
@@ -346,6 +353,7 @@ def continue_branch(case: Optional[Case], key: str, a: float, b: float, *,
         args += ["--step", repr(float(step))]
     if max_points is not None:
         args += ["--max-points", str(int(max_points))]
+    case.validate()
     with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
         path = os.fspath(outdir) if outdir is not None else os.path.join(tmp, "branch")
         args += ["-o", path, "--quiet"] + (["--force"] if force else [])

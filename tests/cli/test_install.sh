@@ -67,5 +67,26 @@ check "[ $? -eq 0 ]" "a CMake project builds minimal.c with geardyn::geardyn_cor
 "$w/consumer/build/minimal" > "$w/minimal_cmake.out" 2>&1
 check "cmp -s '$w/minimal.out' '$w/minimal_cmake.out'" "and it prints what the pkg-config build prints"
 
+# the Python package: installed under the prefix with the shared library it loads, found
+# from the package's own place (not the build tree); a sanitizer build's library cannot be
+# loaded into an uninstrumented python3, so there only the files are checked
+pysite=$(sed -n 's/^GD_PYTHON_INSTALL_DIR:STRING=//p' "$build/CMakeCache.txt" 2>/dev/null)
+pydir="$w/prefix/${pysite:-lib/python3/dist-packages}"
+if grep -q '^GD_BUILD_PYTHON:BOOL=ON' "$build/CMakeCache.txt" 2>/dev/null; then
+  check "[ -f '$pydir/geardyn/__init__.py' ] && [ -f '$pydir/geardyn/_config.py' ] && [ -f '$pydir/geardyn/_layout.py' ]" \
+    "installed the Python package into ${pysite:-lib/python3/dist-packages}/geardyn"
+  check "ls '$libdir'/geardyn/libgeardyn.so.* >/dev/null 2>&1" "installed libgeardyn.so for the Python package"
+  if [ -z "$san" ] && [ -x /usr/bin/python3 ]; then
+    PYTHONPATH="$pydir" /usr/bin/python3 -c "
+import os, geardyn
+assert geardyn._config.LIBRARY.startswith('$w/prefix/'), geardyn._config.LIBRARY
+assert os.path.exists(geardyn._config.LIBRARY)
+print(geardyn.simulate(geardyn.Case(solver__duration=0.01)).summary['status'])" \
+      > "$w/python.out" 2>&1
+    check "[ \"\$(tail -n 1 '$w/python.out')\" = complete ]" \
+      "the installed package loads the installed library and simulates (see python.out)"
+  fi
+fi
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
