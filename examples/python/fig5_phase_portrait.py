@@ -51,7 +51,7 @@ def main() -> None:
     ax.set_title(f"{os.path.basename(args.case)}: phase portrait of y1, "
                  f"{steady['from_s']:g} to {steady['to_s']:g} s (cf. paper Fig. 5)", fontsize=10)
     ax.grid(alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="center", fontsize=8)
     fig.tight_layout()
     fig.savefig(args.output)
     dof = steady["dofs"]["y1"]
