@@ -233,7 +233,8 @@ def read_series(outdir: PathLike, which: str = "timeseries") -> Series:
 
 
 def read_case(outdir: PathLike) -> Case:
-    """OUTDIR/case.yaml as a Case."""
+    """OUTDIR/case.yaml (the resolved case a run stored) as a Case; CaseError if it is
+    missing or refused."""
     c = _lib.Case_t()
     _lib.lib.gd_case_default(byref(c))
     err = _lib.new_error()
