@@ -15,6 +15,14 @@ case gives the same bits as the program.
 """
 from __future__ import annotations
 
+try:
+    import numpy as _numpy  # noqa: F401
+except ImportError as _e:  # pragma: no cover - depends on the interpreter
+    import sys as _sys
+    raise ImportError(
+        f"geardyn needs numpy, which {_sys.executable} lacks: Debian's python3-numpy "
+        f"(scripts/bootstrap.sh installs it) serves /usr/bin/python3") from _e
+
 from ._lib import GeardynError, GeardynWarning
 from ._case import Case, CaseError
 from ._simulate import COLUMNS, UNITS, Result, Series, read, read_case, read_series, simulate
