@@ -18,5 +18,6 @@
 #include "gd_sweep_table.h"
 #include "gd_orbit.h"
 #include "gd_embed.h"
+#include "gd_json.h"
 
 #endif

@@ -1,12 +1,10 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
-/* case_heap.c: cases on the heap and gd_free, for callers that cannot size the library's
-   structs or call its allocator (gd_embed.h) */
+/* case_heap.c: cases on the heap, for callers that cannot size the library's structs
+   (gd_embed.h); gd_free, which frees what they and the other texts get, is in status.c */
 #include <stdlib.h>
 #include <string.h>
 
 #include "gd_internal.h"
-
-void gd_free(void *p) { free(p); }
 
 gd_case *gd_case_new(void) {
   gd_case *c = calloc(1, sizeof *c); /* zero padding: two new cases compare equal bytewise */
