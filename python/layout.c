@@ -41,6 +41,10 @@ int main(void) {
 #ifdef GD_LAYOUT_HAVE_EMBED
   SIZE(gd_inputs);
 #endif
+#ifdef GD_LAYOUT_HAVE_JSON
+  SIZE(gd_orbit_case_opts);
+  SIZE(gd_continue_case_opts);
+#endif
   printf("}\n");
   printf("OFFSETOF = {\n");
   FIELD(gd_error, code);
@@ -101,6 +105,19 @@ int main(void) {
   FIELD(gd_inputs, drive_ctx);
   FIELD(gd_inputs, load);
   FIELD(gd_inputs, load_ctx);
+#endif
+#ifdef GD_LAYOUT_HAVE_JSON
+  FIELD(gd_orbit_case_opts, periods);
+  FIELD(gd_orbit_case_opts, stop);
+  FIELD(gd_orbit_case_opts, sample);
+  FIELD(gd_orbit_case_opts, sample_ctx);
+  FIELD(gd_continue_case_opts, step);
+  FIELD(gd_continue_case_opts, max_points);
+  FIELD(gd_continue_case_opts, periods);
+  FIELD(gd_continue_case_opts, stop);
+  FIELD(gd_continue_case_opts, start);
+  FIELD(gd_continue_case_opts, point);
+  FIELD(gd_continue_case_opts, ctx);
 #endif
   printf("}\n");
   printf("CONSTANTS = {\n");

@@ -53,7 +53,7 @@ def case_error(err: _lib.Error, code: int, source: str = "") -> CaseError:
         m = re.match(r"(?:(?P<file>[^\n]*?):(?P<line>\d+): )?" + _KEY + _NOTE, rest)
     if not m:
         # an option's key: "continue: --param KEY: not a numeric case key ..."
-        m = re.search(r"--param " + _KEY, rest)
+        m = re.search(r"(?:--param|key) " + _KEY, rest)
     if m:
         key = m.group("key")
         if "line" in m.groupdict() and m.group("line"):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import csv
 import ctypes
+import io
 import json
 import os
 import shutil
@@ -176,11 +177,16 @@ def analyze(run: Union[Result, PathLike], *, lyapunov: bool = True,
 
 # ---------------------------------------------------------------- sweeps
 
-def _read_table(path: str) -> tuple[list[str], dict[str, np.ndarray], list[dict]]:
-    """A CSV table with a header NAME[UNIT],...: its column names (units dropped), the
-    columns (numbers as float64 arrays, words as str arrays) and the rows as dicts."""
-    with open(path, newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
+def _read_table(source: Union[str, io.StringIO]) -> tuple[list[str], dict[str, np.ndarray],
+                                                          list[dict]]:
+    """A CSV table (a file's path, or its text) with a header NAME[UNIT],...: its column names
+    (units dropped), the columns (numbers as float64 arrays, words as str arrays) and the rows
+    as dicts."""
+    if isinstance(source, io.StringIO):
+        rows = list(csv.reader(source))
+    else:
+        with open(source, newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
     header = [h.split("[", 1)[0] for h in rows[0]] if rows else []
     body = rows[1:]
     cols: dict[str, np.ndarray] = {}
@@ -323,11 +329,19 @@ def orbit(case: Optional[Case] = None, *, periods: int = 1) -> dict:
     if _lib.has("gd_orbit_case_json"):
         ptr = c_void_p()
         err = _lib.new_error()
-        with _lib.Interruptible():
-            rc = _lib.lib.gd_orbit_case_json(case._ptr, int(periods), byref(ptr), byref(err))
-        if rc != _lib.GD_OK:
+        o = _lib.OrbitCaseOpts()
+        _lib.lib.gd_orbit_case_opts_default(byref(o))
+        o.periods = int(periods)
+        with _lib.Interruptible() as guard:
+            o.stop = ctypes.pointer(guard.flag)
+            rc = _lib.lib.gd_orbit_case_json(case._ptr, byref(o), byref(ptr), byref(err))
+        text = _lib.take_text(ptr)
+        if rc in (_lib.GD_EINVAL, _lib.GD_ERANGE, _lib.GD_EFORMAT, _lib.GD_EGEOMETRY):
             raise _refusal(err, case, rc)
-        return json.loads(_lib.take_text(ptr))
+        if not text:
+            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        # a shooting that failed is an answer too: its status says so, as the program's
+        return json.loads(text)
     case.validate()
     with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
         return json.loads(_run_program(case, ["orbit", "--periods", str(int(periods)),
@@ -347,6 +361,8 @@ def continue_branch(case: Optional[Case], key: str, a: float, b: float, *,
     h_max, contact_loss_fraction, label). Without outdir the files go to a temporary OUTDIR
     that is removed once read."""
     case = _check_case(case)
+    if _lib.has("gd_continue_case"):
+        return _continue_memory(case, key, a, b, step, max_points, periods, outdir, force)
     args = ["continue", "--param", key, "--from", repr(float(a)), "--to", repr(float(b)),
             "--periods", str(int(periods))]
     if step is not None:
@@ -361,4 +377,58 @@ def continue_branch(case: Optional[Case], key: str, a: float, b: float, *,
         with open(os.path.join(path, "branch.json"), encoding="utf-8") as f:
             out = json.load(f)
         _, out["table"], _ = _read_table(os.path.join(path, "branch.csv"))
+    return out
+
+
+def _write_texts(outdir: str, texts: Mapping[str, str], force: bool) -> None:
+    """The files of an OUTDIR, each written whole (a temporary file renamed over it): refused
+    (GD_EEXIST) where one exists, unless force."""
+    os.makedirs(outdir, exist_ok=True)
+    if not force:
+        for name in texts:
+            if os.path.exists(os.path.join(outdir, name)):
+                raise GeardynError(f"{outdir}: holds results ({name}); give force=True to "
+                                   f"replace them", "GD_EEXIST")
+    for name, text in texts.items():
+        tmp = os.path.join(outdir, f".{name}.tmp")
+        with open(tmp, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, os.path.join(outdir, name))
+
+
+def _continue_memory(case: Case, key: str, a: float, b: float, step: Optional[float],
+                     max_points: Optional[int], periods: int, outdir: Optional[PathLike],
+                     force: bool) -> dict:
+    lib = _lib.lib
+    o = _lib.ContinueCaseOpts()
+    lib.gd_continue_case_opts_default(byref(o))
+    if step is not None:
+        o.step = float(step)
+    if max_points is not None:
+        o.max_points = int(max_points)
+    o.periods = int(periods)
+    err = _lib.new_error()
+    jptr, cptr = c_void_p(), c_void_p()
+    with _lib.Interruptible() as guard:
+        # each point gives Python's signal handler its moment: the flag then ends the branch
+        @_lib.ContinuePointFn
+        def point(ctx: Any, p: Any, e: Any) -> int:
+            return _lib.GD_EINTERRUPT if guard.flag.value else 0
+
+        o.stop = ctypes.pointer(guard.flag)
+        o.point = point
+        rc = lib.gd_continue_case(case._ptr, key.encode(), float(a), float(b), byref(o), None,
+                                  byref(jptr), byref(cptr), byref(err))
+        branch_json, branch_csv = _lib.take_text(jptr), _lib.take_text(cptr)
+        if guard.hit:
+            return {}  # the guard raises KeyboardInterrupt
+    if not branch_json:
+        if rc in (_lib.GD_EINVAL, _lib.GD_ERANGE, _lib.GD_EFORMAT, _lib.GD_EGEOMETRY):
+            raise _refusal(err, case, rc)
+        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    if outdir is not None:
+        _write_texts(os.fspath(outdir), {"branch.json": branch_json, "branch.csv": branch_csv},
+                     force)
+    out = json.loads(branch_json)
+    _, out["table"], _ = _read_table(io.StringIO(branch_csv))
     return out

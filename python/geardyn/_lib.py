@@ -106,6 +106,21 @@ class SweepSummary(Structure):
                 ("diverged", c_size_t), ("wall_s", c_double)]
 
 
+class OrbitCaseOpts(Structure):
+    _fields_ = [("periods", c_int), ("stop", POINTER(c_int)), ("sample", c_void_p),
+                ("sample_ctx", c_void_p)]
+
+
+ContinueStartFn = CFUNCTYPE(c_int, c_void_p, c_void_p)
+ContinuePointFn = CFUNCTYPE(c_int, c_void_p, c_void_p, c_void_p)
+
+
+class ContinueCaseOpts(Structure):
+    _fields_ = [("step", c_double), ("max_points", c_int), ("periods", c_int),
+                ("stop", POINTER(c_int)), ("start", ContinueStartFn), ("point", ContinuePointFn),
+                ("ctx", c_void_p)]
+
+
 _C_NAMES = {"from_": "from"}
 
 
@@ -125,8 +140,10 @@ for _cls, _cname in [(Case_t, "gd_case"), (Analysis_t, "gd_analysis"), (Summary_
                      (RunResult, "gd_run_result"), (Series, "gd_series"),
                      (AnalyzeOpts, "gd_analyze_opts"), (SweepParam, "gd_sweep_param"),
                      (SweepDef, "gd_sweep_def"), (SweepOpts, "gd_sweep_opts"),
-                     (SweepSummary, "gd_sweep_summary")]:
-    _check_layout(_cls, _cname)
+                     (SweepSummary, "gd_sweep_summary"), (OrbitCaseOpts, "gd_orbit_case_opts"),
+                     (ContinueCaseOpts, "gd_continue_case_opts")]:
+    if _cname in SIZEOF:   # the last two: where the library has gd_json.h
+        _check_layout(_cls, _cname)
 
 
 # ---------------------------------------------------------------- prototypes
@@ -209,7 +226,11 @@ for _name in ("gd_geometry_json", "gd_stiffness_json", "gd_modes_json", "gd_case
 _proto("gd_analysis_json", c_int, P(Analysis_t), CharPP, ErrP, required=False)
 _proto("gd_analyze_series", c_int, CaseP, P(Series), P(Series), c_char_p, P(AnalyzeOpts),
        P(Analysis_t), ErrP, required=False)
-_proto("gd_orbit_case_json", c_int, CaseP, c_int, CharPP, ErrP, required=False)
+_proto("gd_orbit_case_opts_default", None, P(OrbitCaseOpts), required=False)
+_proto("gd_orbit_case_json", c_int, CaseP, P(OrbitCaseOpts), CharPP, ErrP, required=False)
+_proto("gd_continue_case_opts_default", None, P(ContinueCaseOpts), required=False)
+_proto("gd_continue_case", c_int, CaseP, c_char_p, c_double, c_double, P(ContinueCaseOpts),
+       c_void_p, CharPP, CharPP, ErrP, required=False)
 
 # libc: text written to a FILE * straight into memory (open_memstream), and free
 _libc.open_memstream.restype = c_void_p

@@ -30,23 +30,25 @@ def interrupt_after(seconds):
 
 def test_gil_released_during_a_run():
     """While one thread is inside a long simulate, another runs Python code: the call does
-    not hold the GIL (with it held, the counter could not move until the run returned)."""
+    not hold the GIL (with it held, the main thread could not come back from its sleeps
+    until the run returned)."""
     done = threading.Event()
-    counts = []
+    c = geardyn.Case(solver__duration=10.0, output__every=1000)
 
     def run():
-        geardyn.simulate(long_case())
+        geardyn.simulate(c)
         done.set()
 
     t = threading.Thread(target=run)
+    t0 = time.perf_counter()
     t.start()
     n = 0
     while not done.is_set():
         n += 1
-        if n % 100000 == 0:
-            counts.append(n)
+        time.sleep(0.005)
     t.join()
-    assert len(counts) >= 5, f"the main thread ran {n} loops during the run"
+    wall = time.perf_counter() - t0
+    assert n >= 5, f"{n} turns of the loop in {wall:.2f} s"
 
 
 def test_two_threads_run_at_once():
