@@ -222,18 +222,12 @@ class Case:
 
     def to_json(self) -> str:
         """The case as the JSON object of summary.json's "case" ("auto" for derived values)."""
-        if _lib.has("gd_case_json"):
-            ptr = c_void_p()
-            err = _lib.new_error()
-            rc = _lib.lib.gd_case_json(byref(self._c), byref(ptr), byref(err))
-            if rc != _lib.GD_OK:
-                raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
-            return _lib.take_text(ptr)
-        rc, text = _lib.memstream_text(lambda f: _lib.lib.gd_case_write_json(byref(self._c), f,
-                                                                              None))
+        ptr = c_void_p()
+        err = _lib.new_error()
+        rc = _lib.lib.gd_case_json(byref(self._c), byref(ptr), byref(err))
         if rc != _lib.GD_OK:
-            raise GeardynError("geardyn: writing the case failed", _lib.status_name(rc))
-        return text
+            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        return _lib.take_text(ptr)
 
     def to_dict(self) -> dict:
         """The case as a dict of sections ({"pair": {"backlash": 0.0, ...}, ...})."""

@@ -9,104 +9,57 @@ import io
 import json
 import os
 import shutil
-import subprocess
 import tempfile
 from ctypes import byref, c_void_p
 from typing import Any, Iterable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from . import _config, _lib
+from . import _lib
 from ._case import Case, CaseError, case_error
 from ._lib import GeardynError
-from ._simulate import COLUMNS, PathLike, Result, _check_case, _refusal, _run_outdir
+from ._simulate import COLUMNS, PathLike, Result, _check_case, _refusal
 
 _INDEX = {name: i for i, name in enumerate(COLUMNS)}
 
 
-# ---------------------------------------------------------------- the program, where the
-# library has no in-memory call for a command
-
-def _program() -> str:
-    if not _config.PROGRAM or not os.path.exists(_config.PROGRAM):
-        raise GeardynError("geardyn: this command needs the geardyn program, which this build "
-                           "did not make", "GD_EUNSUP")
-    return _config.PROGRAM
-
-
-def _run_program(case: Case, args: Sequence[str], tmp: str) -> str:
-    """Run `geardyn COMMAND CASE ARGS...` with the case written to tmp; its stdout. A refusal
-    (exit 2) raises CaseError with the program's message."""
-    path = os.path.join(tmp, "case.yaml")
-    case.save(path)
-    cmd = [_program(), args[0], path, *args[1:]]
-    with _lib.Interruptible():
-        p = subprocess.run(cmd, capture_output=True, text=True)
-    if p.returncode != 0:
-        lines = [l for l in p.stderr.splitlines() if l.startswith("geardyn: ")
-                 and not l.startswith("geardyn: warning: ")]
-        msg = lines[0][len("geardyn: "):] if lines else p.stderr.strip()
-        if p.returncode == 2:
-            err = _lib.Error()
-            err.msg = msg.encode()[:511]
-            e = case_error(err, _lib.GD_EINVAL, path)
-            raise CaseError(msg, e.key, None, "GD_EINVAL")
-        raise GeardynError(msg, "GD_EIO")
-    return p.stdout
-
-
-def _json_call(name: str, case: Optional[Case], command: str) -> dict:
+def _json_call(name: str, case: Optional[Case]) -> dict:
     case = _check_case(case)
-    if _lib.has(name):
-        ptr = c_void_p()
-        err = _lib.new_error()
-        rc = getattr(_lib.lib, name)(case._ptr, byref(ptr), byref(err))
-        if rc != _lib.GD_OK:
-            raise _refusal(err, case, rc) if rc != _lib.GD_ENOMEM else MemoryError(
-                _lib.message(err, rc))
-        return json.loads(_lib.take_text(ptr))
-    # the program reads the case from a file of its own: the refusals are made here first,
-    # in the words they have for this case, and "case" names this case's file, not that one
-    case.validate()
-    with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
-        out = json.loads(_run_program(case, [command, "--json"], tmp))
-    if "case" in out:
-        out["case"] = case.path
-    return out
+    ptr = c_void_p()
+    err = _lib.new_error()
+    rc = getattr(_lib.lib, name)(case._ptr, byref(ptr), byref(err))
+    if rc != _lib.GD_OK:
+        raise _refusal(err, case, rc)
+    return json.loads(_lib.take_text(ptr))
 
 
 def geometry(case: Optional[Case] = None) -> dict:
     """`geardyn geometry --json`: every derived geometric quantity of the pair and both gears
     (m, rad, and the ratios), by name."""
-    return _json_call("gd_geometry_json", case, "geometry")
+    return _json_call("gd_geometry_json", case)
 
 
 def stiffness(case: Optional[Case] = None) -> dict:
     """`geardyn stiffness --json`: k_min, k_mean, k_max (N/m, transverse, along the line of
     action), the contact ratios and ISO 6336-1's c_gamma_alpha (N/(mm um)) beside them."""
-    return _json_call("gd_stiffness_json", case, "stiffness")
+    return _json_call("gd_stiffness_json", case)
 
 
 def modes(case: Optional[Case] = None) -> dict:
     """`geardyn modes --json`: the natural modes at mean k_m (omega_rad_s, frequency_hz, the
     dominant DOFs with their shares), the damped eigenvalues and the mesh mode."""
-    return _json_call("gd_modes_json", case, "modes")
+    return _json_call("gd_modes_json", case)
 
 
 # ---------------------------------------------------------------- analyze
 
 def _analysis_text(a: Any) -> str:
-    if _lib.has("gd_analysis_json"):
-        ptr = c_void_p()
-        err = _lib.new_error()
-        rc = _lib.lib.gd_analysis_json(byref(a), byref(ptr), byref(err))
-        if rc != _lib.GD_OK:
-            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
-        return _lib.take_text(ptr)
-    rc, text = _lib.memstream_text(lambda f: _lib.lib.gd_analysis_write_json(byref(a), f, None))
+    ptr = c_void_p()
+    err = _lib.new_error()
+    rc = _lib.lib.gd_analysis_json(byref(a), byref(ptr), byref(err))
     if rc != _lib.GD_OK:
-        raise GeardynError("geardyn: writing the analysis failed", _lib.status_name(rc))
-    return text
+        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    return _lib.take_text(ptr)
 
 
 def _analyze_opts(lyapunov: bool, lyapunov_max_s: Optional[float],
@@ -148,22 +101,19 @@ def analyze(run: Union[Result, PathLike], *, lyapunov: bool = True,
     a = _lib.Analysis_t()
     err = _lib.new_error()
     if isinstance(run, Result) and run.outdir is None:
-        if _lib.has("gd_analyze_series"):
-            need = {"t", "p", "thx1", "T1", "mesh_force", "dthx1", observable or "dte"}
-            ts, keep_ts = _series_of(run.data, need)
-            pc, keep_pc = _series_of(run.poincare.data, {"t", observable or "dte"})
-            with _lib.Interruptible():
-                rc = _lib.lib.gd_analyze_series(run.case._ptr, byref(ts), byref(pc),
-                                                run.status.encode(), byref(o), byref(a),
-                                                byref(err))
-            if rc != _lib.GD_OK:
-                raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
-            return json.loads(_analysis_text(a))
-        # without the in-memory analysis: the same run (the same bits) into an OUTDIR
-        with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
-            _run_outdir(run.case, os.path.join(tmp, "run"), False)
-            return analyze(os.path.join(tmp, "run"), lyapunov=lyapunov,
-                           lyapunov_max_s=lyapunov_max_s, observable=observable)
+        if observable is not None and observable not in _INDEX:
+            raise GeardynError(f"analyze: observable {observable}: no such column; the "
+                               f"columns are {', '.join(COLUMNS)}", "GD_EINVAL")
+        need = {"t", "p", "thx1", "T1", "mesh_force", "dthx1", observable or "dte"}
+        ts, keep_ts = _series_of(run.data, need)
+        pc, keep_pc = _series_of(run.poincare.data, {"t", observable or "dte"})
+        with _lib.Interruptible():
+            rc = _lib.lib.gd_analyze_series(run.case._ptr, byref(ts), byref(pc),
+                                            run.status.encode(), byref(o), byref(a),
+                                            byref(err))
+        if rc != _lib.GD_OK:
+            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        return json.loads(_analysis_text(a))
     outdir = run.outdir if isinstance(run, Result) else os.fspath(run)
     if not os.path.isdir(outdir):
         raise GeardynError(f"{outdir}: not an output directory (run geardyn simulate -o "
@@ -326,26 +276,21 @@ def orbit(case: Optional[Case] = None, *, periods: int = 1) -> dict:
     h_max, p_min, p_max (m), contact_loss_fraction, impacts_per_period, double_sided,
     residual, iterations, status. A case without such a period raises CaseError."""
     case = _check_case(case)
-    if _lib.has("gd_orbit_case_json"):
-        ptr = c_void_p()
-        err = _lib.new_error()
-        o = _lib.OrbitCaseOpts()
-        _lib.lib.gd_orbit_case_opts_default(byref(o))
-        o.periods = int(periods)
-        with _lib.Interruptible() as guard:
-            o.stop = ctypes.pointer(guard.flag)
-            rc = _lib.lib.gd_orbit_case_json(case._ptr, byref(o), byref(ptr), byref(err))
-        text = _lib.take_text(ptr)
-        if rc in (_lib.GD_EINVAL, _lib.GD_ERANGE, _lib.GD_EFORMAT, _lib.GD_EGEOMETRY):
-            raise _refusal(err, case, rc)
-        if not text:
-            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
-        # a shooting that failed is an answer too: its status says so, as the program's
-        return json.loads(text)
-    case.validate()
-    with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
-        return json.loads(_run_program(case, ["orbit", "--periods", str(int(periods)),
-                                              "--json"], tmp))
+    ptr = c_void_p()
+    err = _lib.new_error()
+    o = _lib.OrbitCaseOpts()
+    _lib.lib.gd_orbit_case_opts_default(byref(o))
+    o.periods = int(periods)
+    with _lib.Interruptible() as guard:
+        o.stop = ctypes.pointer(guard.flag)
+        rc = _lib.lib.gd_orbit_case_json(case._ptr, byref(o), byref(ptr), byref(err))
+    text = _lib.take_text(ptr)
+    if rc in (_lib.GD_EINVAL, _lib.GD_ERANGE, _lib.GD_EFORMAT, _lib.GD_EGEOMETRY):
+        raise _refusal(err, case, rc)
+    if not text:
+        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    # a shooting that failed is an answer too: its status says so, as the program's
+    return json.loads(text)
 
 
 def continue_branch(case: Optional[Case], key: str, a: float, b: float, *,
@@ -361,23 +306,7 @@ def continue_branch(case: Optional[Case], key: str, a: float, b: float, *,
     h_max, contact_loss_fraction, label). Without outdir the files go to a temporary OUTDIR
     that is removed once read."""
     case = _check_case(case)
-    if _lib.has("gd_continue_case"):
-        return _continue_memory(case, key, a, b, step, max_points, periods, outdir, force)
-    args = ["continue", "--param", key, "--from", repr(float(a)), "--to", repr(float(b)),
-            "--periods", str(int(periods))]
-    if step is not None:
-        args += ["--step", repr(float(step))]
-    if max_points is not None:
-        args += ["--max-points", str(int(max_points))]
-    case.validate()
-    with tempfile.TemporaryDirectory(prefix="geardyn-") as tmp:
-        path = os.fspath(outdir) if outdir is not None else os.path.join(tmp, "branch")
-        args += ["-o", path, "--quiet"] + (["--force"] if force else [])
-        _run_program(case, args, tmp)
-        with open(os.path.join(path, "branch.json"), encoding="utf-8") as f:
-            out = json.load(f)
-        _, out["table"], _ = _read_table(os.path.join(path, "branch.csv"))
-    return out
+    return _continue_memory(case, key, a, b, step, max_points, periods, outdir, force)
 
 
 def _write_texts(outdir: str, texts: Mapping[str, str], force: bool) -> None:

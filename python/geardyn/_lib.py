@@ -13,8 +13,8 @@ import ctypes
 import signal
 import threading
 from ctypes import (CFUNCTYPE, POINTER, Structure, byref, c_bool, c_char, c_char_p, c_double,
-                    c_int, c_size_t, c_uint, c_ulong, c_void_p)
-from typing import Any, Callable, Optional
+                    c_int, c_size_t, c_uint, c_void_p)
+from typing import Any, Callable
 
 from . import _config, _layout
 
@@ -142,27 +142,20 @@ for _cls, _cname in [(Case_t, "gd_case"), (Analysis_t, "gd_analysis"), (Summary_
                      (SweepDef, "gd_sweep_def"), (SweepOpts, "gd_sweep_opts"),
                      (SweepSummary, "gd_sweep_summary"), (OrbitCaseOpts, "gd_orbit_case_opts"),
                      (ContinueCaseOpts, "gd_continue_case_opts")]:
-    if _cname in SIZEOF:   # the last two: where the library has gd_json.h
-        _check_layout(_cls, _cname)
+    _check_layout(_cls, _cname)
 
 
 # ---------------------------------------------------------------- prototypes
 
-def _proto(name: str, restype: Any, *argtypes: Any, required: bool = True) -> Optional[Any]:
-    """Declare lib.NAME; a function this build lacks is None when not required."""
+def _proto(name: str, restype: Any, *argtypes: Any) -> Any:
+    """Declare lib.NAME with its C prototype."""
     try:
         f = getattr(lib, name)
     except AttributeError:
-        if required:
-            raise ImportError(f"geardyn: the library {_config.LIBRARY} has no {name}")
-        return None
+        raise ImportError(f"geardyn: the library {_config.LIBRARY} has no {name}") from None
     f.restype = restype
     f.argtypes = list(argtypes)
-    _AVAILABLE.add(name)
     return f
-
-
-_AVAILABLE: set[str] = set()
 
 
 P = POINTER
@@ -179,7 +172,6 @@ _proto("gd_case_load", c_int, CaseP, c_char_p, ErrP)
 _proto("gd_case_set", c_int, CaseP, c_char_p, ErrP)
 _proto("gd_case_validate", c_int, CaseP, ErrP)
 _proto("gd_case_write_yaml", c_int, CaseP, c_void_p, ErrP)
-_proto("gd_case_write_json", c_int, CaseP, c_void_p, ErrP)
 _proto("gd_case_key_count", c_size_t)
 _proto("gd_case_key_name", c_char_p, c_size_t)
 _proto("gd_case_key_unit", c_char_p, c_char_p)
@@ -196,7 +188,6 @@ _proto("gd_series_free", None, P(Series))
 _proto("gd_outdir_case", c_int, c_char_p, CaseP, ErrP)
 _proto("gd_analyze_opts_default", None, P(AnalyzeOpts))
 _proto("gd_analyze", c_int, c_char_p, P(AnalyzeOpts), P(Analysis_t), ErrP)
-_proto("gd_analysis_write_json", c_int, P(Analysis_t), c_void_p, ErrP)
 _proto("gd_sweep_def_default", None, P(SweepDef))
 _proto("gd_sweep_param_parse", c_int, c_char_p, c_char_p, P(SweepParam), ErrP)
 _proto("gd_sweep_validate", c_int, P(SweepDef), ErrP)
@@ -206,31 +197,31 @@ _proto("gd_sweep_run", c_int, P(SweepDef), P(SweepOpts), P(SweepSummary), ErrP)
 _proto("gd_sweep_load", c_int, c_char_p, P(SweepDef), ErrP)
 _proto("gd_fs_remove_tree", c_int, c_char_p, ErrP)
 
-# the embedding API (gd_embed.h) and the JSON texts (gd_json.h), where this build has them
-_proto("gd_free", None, c_void_p, required=False)
+# the embedding API (gd_embed.h) and the JSON texts (gd_json.h)
+_proto("gd_free", None, c_void_p)
 RunnerP = c_void_p
-_proto("gd_runner_create", RunnerP, CaseP, c_void_p, ErrP, required=False)
-_proto("gd_runner_free", None, RunnerP, required=False)
-_proto("gd_runner_rows_total", c_size_t, RunnerP, required=False)
-_proto("gd_runner_time", c_double, RunnerP, required=False)
-_proto("gd_runner_done", c_int, RunnerP, required=False)
-_proto("gd_runner_set_stop", None, RunnerP, P(c_int), required=False)
-_proto("gd_runner_set_progress", None, RunnerP, ProgressFn, c_void_p, required=False)
+_proto("gd_runner_create", RunnerP, CaseP, c_void_p, ErrP)
+_proto("gd_runner_free", None, RunnerP)
+_proto("gd_runner_rows_total", c_size_t, RunnerP)
+_proto("gd_runner_time", c_double, RunnerP)
+_proto("gd_runner_done", c_int, RunnerP)
+_proto("gd_runner_set_stop", None, RunnerP, P(c_int))
+_proto("gd_runner_set_progress", None, RunnerP, ProgressFn, c_void_p)
 _proto("gd_runner_advance_rows", c_int, RunnerP, c_double, c_void_p, c_size_t, P(c_size_t),
-       ErrP, required=False)
-_proto("gd_runner_strobes", P(c_double), RunnerP, P(c_size_t), required=False)
-_proto("gd_runner_result", c_int, RunnerP, P(RunResult), required=False)
-_proto("gd_runner_summary_json", c_int, RunnerP, CharPP, ErrP, required=False)
+       ErrP)
+_proto("gd_runner_strobes", P(c_double), RunnerP, P(c_size_t))
+_proto("gd_runner_result", c_int, RunnerP, P(RunResult))
+_proto("gd_runner_summary_json", c_int, RunnerP, CharPP, ErrP)
 for _name in ("gd_geometry_json", "gd_stiffness_json", "gd_modes_json", "gd_case_json"):
-    _proto(_name, c_int, CaseP, CharPP, ErrP, required=False)
-_proto("gd_analysis_json", c_int, P(Analysis_t), CharPP, ErrP, required=False)
+    _proto(_name, c_int, CaseP, CharPP, ErrP)
+_proto("gd_analysis_json", c_int, P(Analysis_t), CharPP, ErrP)
 _proto("gd_analyze_series", c_int, CaseP, P(Series), P(Series), c_char_p, P(AnalyzeOpts),
-       P(Analysis_t), ErrP, required=False)
-_proto("gd_orbit_case_opts_default", None, P(OrbitCaseOpts), required=False)
-_proto("gd_orbit_case_json", c_int, CaseP, P(OrbitCaseOpts), CharPP, ErrP, required=False)
-_proto("gd_continue_case_opts_default", None, P(ContinueCaseOpts), required=False)
+       P(Analysis_t), ErrP)
+_proto("gd_orbit_case_opts_default", None, P(OrbitCaseOpts))
+_proto("gd_orbit_case_json", c_int, CaseP, P(OrbitCaseOpts), CharPP, ErrP)
+_proto("gd_continue_case_opts_default", None, P(ContinueCaseOpts))
 _proto("gd_continue_case", c_int, CaseP, c_char_p, c_double, c_double, P(ContinueCaseOpts),
-       c_void_p, CharPP, CharPP, ErrP, required=False)
+       c_void_p, CharPP, CharPP, ErrP)
 
 # libc: text written to a FILE * straight into memory (open_memstream), and free
 _libc.open_memstream.restype = c_void_p
@@ -239,11 +230,6 @@ _libc.fclose.restype = c_int
 _libc.fclose.argtypes = [c_void_p]
 _libc.free.restype = None
 _libc.free.argtypes = [c_void_p]
-
-
-def has(name: str) -> bool:
-    """True if this build of the library has the function NAME."""
-    return name in _AVAILABLE
 
 
 def status_name(code: int) -> str:
@@ -291,7 +277,7 @@ def take_text(ptr: c_void_p) -> str:
     try:
         return ctypes.string_at(ptr.value).decode()
     finally:
-        (lib.gd_free if has("gd_free") else _libc.free)(ptr.value)
+        lib.gd_free(ptr.value)
 
 
 def memstream_text(write: Callable[[int], int]) -> tuple[int, str]:

@@ -7,9 +7,7 @@ import ctypes
 import json
 import math
 import os
-import shutil
-import tempfile
-from ctypes import byref, c_double, c_size_t, c_void_p
+from ctypes import byref, c_size_t, c_void_p
 from typing import Any, Iterator, Optional, Union
 
 import numpy as np
@@ -194,20 +192,11 @@ def simulate(case: Optional[Case] = None, outdir: Optional[PathLike] = None, *,
     diverges is a result with status "diverged" (its rows up to there); Ctrl-C stops the run
     within about 0.5 s and raises KeyboardInterrupt. The call releases the GIL."""
     case = _check_case(case)
-    if outdir is None and _lib.has("gd_runner_create"):
+    if outdir is None:
         return _simulate_memory(case)
-    if outdir is not None:
-        path = os.fspath(outdir)
-        _run_outdir(case, path, force)
-        return read(path)
-    tmp = tempfile.mkdtemp(prefix="geardyn-")
-    try:
-        _run_outdir(case, os.path.join(tmp, "run"), False)
-        res = read(os.path.join(tmp, "run"))
-        res.outdir = None
-        return res
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    path = os.fspath(outdir)
+    _run_outdir(case, path, force)
+    return read(path)
 
 
 # ---------------------------------------------------------------- reading an OUTDIR

@@ -2,7 +2,6 @@
 """What a Python user expects of long calls: the GIL released (two threads run two
 simulations at once), Ctrl-C raising KeyboardInterrupt with the library usable after it,
 and the library's warnings as Python warnings."""
-import json
 import os
 import signal
 import threading
