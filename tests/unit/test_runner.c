@@ -7,6 +7,7 @@
 
 #include <math.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -135,7 +136,9 @@ static void one_call(const gd_case *c, const ref_run *ref, double **rows_out) {
   size_t total = gd_runner_rows_total(r), written = 0;
   if (ref->status == GD_OK) GD_CHECK_EQ_INT(total, ref->nts);
   double *rows = nan_rows(total);
-  GD_CHECK_STATUS(gd_runner_advance_rows(r, GD_INF, rows, total, &written, &err), ref->status);
+  /* a max_rows beyond every row the run has (the buffer holds them all: no more are written) */
+  GD_CHECK_STATUS(gd_runner_advance_rows(r, GD_INF, rows, SIZE_MAX, &written, &err),
+                  ref->status);
   GD_CHECK_EQ_INT(written, ref->nts);
   GD_CHECK(written == ref->nts && same_rows(rows, ref->ts, written));
   GD_CHECK(gd_runner_done(r));
@@ -450,14 +453,52 @@ static void refusals(void) {
   gd_runner_free(NULL);
 }
 
+/* case c as YAML text (malloc'd) */
+static char *case_text(const gd_case *c) {
+  char *text = NULL;
+  size_t len = 0;
+  FILE *f = open_memstream(&text, &len);
+  if (!f) return NULL;
+  int rc = gd_case_write_yaml(c, f, NULL);
+  fclose(f);
+  if (rc != GD_OK) {
+    free(text);
+    return NULL;
+  }
+  return text;
+}
+
+static void keep_warning(void *ctx, const char *message) {
+  if (strstr(message, "aliases")) ++*(int *)ctx;
+}
+
+/* gd_run's warning of a time series that aliases the mesh mode reaches the creator's sink */
+static void aliasing_warning(void) {
+  gd_case c;
+  gd_case_default(&c);
+  c.solver.duration = 0.01;
+  c.output.every = 50;
+  int seen = 0;
+  gd_error err = {0};
+  err.warn = keep_warning;
+  err.warn_ctx = &seen;
+  gd_runner *r = gd_runner_create(&c, NULL, &err);
+  GD_CHECK(r != NULL);
+  GD_CHECK_EQ_INT(seen, 1);
+  gd_runner_free(r);
+}
+
 /* the heap cases */
 static void heap_cases(void) {
   gd_case d, *c = gd_case_new();
   GD_CHECK(c != NULL);
   if (!c) return;
-  memset(&d, 0, sizeof d); /* the padding too: gd_case_new's is zero */
   gd_case_default(&d);
-  GD_CHECK(memcmp(c, &d, sizeof d) == 0);
+  char *a = case_text(c), *b = case_text(&d);
+  GD_CHECK(a && b && strcmp(a, b) == 0 && strcmp(c->source, d.source) == 0 &&
+           memcmp(c->line, d.line, sizeof d.line) == 0);
+  free(a);
+  free(b);
   gd_error err = {0};
   GD_CHECK_STATUS(gd_case_set(c, "pair.backlash=2e-6", &err), GD_OK);
   gd_case *e = gd_case_clone(c);
@@ -506,6 +547,7 @@ int main(void) {
   }
   divergence();
   refusals();
+  aliasing_warning();
   heap_cases();
   doc_example();
   if (!getenv("GD_TEST_KEEP")) gdi_fs_remove_tree(root);
