@@ -225,8 +225,7 @@ class Case:
         ptr = c_void_p()
         err = _lib.new_error()
         rc = _lib.lib.gd_case_json(byref(self._c), byref(ptr), byref(err))
-        if rc != _lib.GD_OK:
-            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        _lib.check(rc, err)
         return _lib.take_text(ptr)
 
     def to_dict(self) -> dict:

@@ -57,8 +57,7 @@ def _analysis_text(a: Any) -> str:
     ptr = c_void_p()
     err = _lib.new_error()
     rc = _lib.lib.gd_analysis_json(byref(a), byref(ptr), byref(err))
-    if rc != _lib.GD_OK:
-        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    _lib.check(rc, err)
     return _lib.take_text(ptr)
 
 
@@ -111,8 +110,7 @@ def analyze(run: Union[Result, PathLike], *, lyapunov: bool = True,
             rc = _lib.lib.gd_analyze_series(run.case._ptr, byref(ts), byref(pc),
                                             run.status.encode(), byref(o), byref(a),
                                             byref(err))
-        if rc != _lib.GD_OK:
-            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        _lib.check(rc, err)
         return json.loads(_analysis_text(a))
     outdir = run.outdir if isinstance(run, Result) else os.fspath(run)
     if not os.path.isdir(outdir):
@@ -120,8 +118,7 @@ def analyze(run: Union[Result, PathLike], *, lyapunov: bool = True,
                            f"{outdir} first)", "GD_EIO")
     with _lib.Interruptible():
         rc = _lib.lib.gd_analyze(os.fsencode(outdir), byref(o), byref(a), byref(err))
-    if rc != _lib.GD_OK:
-        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    _lib.check(rc, err)
     return json.loads(_analysis_text(a))
 
 
@@ -243,8 +240,7 @@ def sweep(case: Optional[Case], params: ParamSpec, outdir: Optional[PathLike] = 
         o.force = force
         o.nthreads = int(threads)
         rc = _lib.lib.gd_sweep_check_outdir(byref(o), byref(err))
-        if rc != _lib.GD_OK:
-            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        _lib.check(rc, err)
         s = _lib.SweepSummary()
         with _lib.Interruptible() as guard:
             cb = guard.sweep_progress()
@@ -253,8 +249,7 @@ def sweep(case: Optional[Case], params: ParamSpec, outdir: Optional[PathLike] = 
             rc = _lib.lib.gd_sweep_run(byref(d), byref(o), byref(s), byref(err))
             if guard.hit:
                 return None  # type: ignore[return-value]  # the guard raises KeyboardInterrupt
-        if rc != _lib.GD_OK:
-            raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+        _lib.check(rc, err)
         summary = {"rows": s.rows, "done": s.done, "resumed": s.resumed,
                    "diverged": s.diverged, "wall_s": s.wall_s}
         res = SweepResult(path, summary)

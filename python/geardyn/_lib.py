@@ -265,6 +265,12 @@ class GeardynWarning(UserWarning):
     """A warning of the library (the program prints it as "geardyn: warning: ...")."""
 
 
+def check(rc: int, err: Error) -> None:
+    """GeardynError with the library's message unless rc is GD_OK."""
+    if rc != GD_OK:
+        raise GeardynError(message(err, rc), status_name(rc))
+
+
 def message(err: Error, code: int) -> str:
     text = err.msg.decode(errors="replace")
     return text if text else lib.gd_strerror(code).decode()

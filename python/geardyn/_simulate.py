@@ -144,8 +144,7 @@ def _simulate_memory(case: Case) -> Result:
             raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
         ptr = c_void_p()
         rc2 = lib.gd_runner_summary_json(r, byref(ptr), byref(err))
-        if rc2 != _lib.GD_OK:
-            raise GeardynError(_lib.message(err, rc2), _lib.status_name(rc2))
+        _lib.check(rc2, err)
         text = _lib.take_text(ptr)
         ns = c_size_t(0)
         pc = _rows_of_strobes(lib.gd_runner_strobes(r, byref(ns)), ns.value)
@@ -166,8 +165,7 @@ def _run_outdir(case: Case, outdir: str, force: bool) -> None:
         raise _refusal(err, case)
     lib.gd_model_free(m)
     rc = lib.gd_run_check_outdir(byref(opts), byref(err))
-    if rc != _lib.GD_OK:
-        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    _lib.check(rc, err)
     res = _lib.RunResult()
     with _lib.Interruptible() as guard:
         cb = guard.progress()
@@ -208,8 +206,7 @@ def read_series(outdir: PathLike, which: str = "timeseries") -> Series:
     err = _lib.new_error()
     rc = _lib.lib.gd_series_read(os.fsencode(os.fspath(outdir)), which.encode(), byref(s),
                                  byref(err))
-    if rc != _lib.GD_OK:
-        raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
+    _lib.check(rc, err)
     try:
         n = int(s.n)
         data = np.empty((n, GD_COLUMNS), dtype=np.float64)
