@@ -240,6 +240,9 @@ def read(outdir: PathLike) -> Any:
     if os.path.exists(os.path.join(path, "sweep.yaml")):
         from ._commands import read_sweep
         return read_sweep(path)
+    if not os.path.exists(os.path.join(path, "summary.json")):
+        raise GeardynError(f"{path}: no summary.json or sweep.yaml: not an output directory of "
+                           f"geardyn simulate or geardyn sweep", "GD_EIO")
     with open(os.path.join(path, "summary.json"), "rb") as f:
         text = f.read().decode()
     ts = read_series(path, "timeseries")

@@ -100,6 +100,8 @@ def test_read(pair):
     assert same_bits(geardyn.read_series(out, "poincare").data, r.poincare.data)
     with pytest.raises(geardyn.GeardynError):
         geardyn.read(out + "-none")
+    with pytest.raises(geardyn.GeardynError, match="not an output directory"):
+        geardyn.read(os.path.dirname(out))
 
 
 def test_diverged_is_a_result(cli, tmp_path):
