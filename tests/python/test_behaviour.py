@@ -61,7 +61,7 @@ def test_two_threads_run_at_once():
     many threads it runs, so when the load average shows no core free the speed is not
     judged (the runs' bits still are)."""
     c = geardyn.Case()
-    c["solver.duration"] = 10.0
+    c["solver.duration"] = 30.0     # about 0.4 s a run on a quiet core: thread start-up is small
     c["output.every"] = 100
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", geardyn.GeardynWarning)
