@@ -25,9 +25,9 @@ except ImportError as _e:  # pragma: no cover - depends on the interpreter
 
 from ._lib import GeardynError, GeardynWarning
 from ._case import Case, CaseError
-from ._simulate import COLUMNS, UNITS, Result, Series, read, read_case, read_series, simulate
+from ._simulate import COLUMNS, UNITS, Result, Series, read_case, read_series, simulate
 from ._commands import (SweepResult, analyze, continue_branch, geometry, modes, orbit,
-                        read_sweep, stiffness, sweep)
+                        read, read_sweep, stiffness, sweep)
 from . import _config, _lib
 
 __version__: str = _lib.lib.gd_version_string().decode()

@@ -18,7 +18,7 @@ import numpy as np
 from . import _lib
 from ._case import Case, CaseError, case_error
 from ._lib import GeardynError
-from ._simulate import COLUMNS, PathLike, Result, _check_case, _refusal
+from ._simulate import COLUMNS, PathLike, Result, _check_case, _refusal, read_run
 
 _INDEX = {name: i for i, name in enumerate(COLUMNS)}
 
@@ -356,3 +356,15 @@ def _continue_memory(case: Case, key: str, a: float, b: float, step: Optional[fl
     out = json.loads(branch_json)
     _, out["table"], _ = _read_table(io.StringIO(branch_csv))
     return out
+
+
+def read(outdir: PathLike) -> Any:
+    """Load an OUTDIR of `geardyn simulate` (a Result: the time series, the Poincaré
+    samples, summary.json, the case) or of `geardyn sweep` (a SweepResult: the sweep table,
+    its Poincaré samples, the sweep's definition)."""
+    path = os.fspath(outdir)
+    if not os.path.isdir(path):
+        raise GeardynError(f"{path}: not an output directory", "GD_EIO")
+    if os.path.exists(os.path.join(path, "sweep.yaml")):
+        return read_sweep(path)
+    return read_run(path)

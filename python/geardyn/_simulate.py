@@ -194,7 +194,7 @@ def simulate(case: Optional[Case] = None, outdir: Optional[PathLike] = None, *,
         return _simulate_memory(case)
     path = os.fspath(outdir)
     _run_outdir(case, path, force)
-    return read(path)
+    return read_run(path)
 
 
 # ---------------------------------------------------------------- reading an OUTDIR
@@ -230,16 +230,10 @@ def read_case(outdir: PathLike) -> Case:
     return Case._from_struct(c, os.path.join(os.fspath(outdir), "case.yaml"))
 
 
-def read(outdir: PathLike) -> Any:
-    """Load an OUTDIR of `geardyn simulate` (a Result: the time series, the Poincaré
-    samples, summary.json, the case) or of `geardyn sweep` (a SweepResult: the sweep table,
-    its Poincaré samples, the sweep's definition)."""
+def read_run(outdir: PathLike) -> "Result":
+    """Load an OUTDIR of `geardyn simulate`: the time series, the Poincaré samples,
+    summary.json and the case (geardyn.read also reads sweep OUTDIRs)."""
     path = os.fspath(outdir)
-    if not os.path.isdir(path):
-        raise GeardynError(f"{path}: not an output directory", "GD_EIO")
-    if os.path.exists(os.path.join(path, "sweep.yaml")):
-        from ._commands import read_sweep
-        return read_sweep(path)
     if not os.path.exists(os.path.join(path, "summary.json")):
         raise GeardynError(f"{path}: no summary.json or sweep.yaml: not an output directory of "
                            f"geardyn simulate or geardyn sweep", "GD_EIO")
