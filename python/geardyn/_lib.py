@@ -121,6 +121,16 @@ class ContinueCaseOpts(Structure):
                 ("ctx", c_void_p)]
 
 
+TorqueFn = CFUNCTYPE(c_double, c_void_p, c_double, POINTER(State))
+
+
+class Inputs(Structure):
+    _fields_ = [("mesh_theta", POINTER(c_double)), ("mesh_k", POINTER(c_double)),
+                ("mesh_n", c_size_t), ("drive_t", POINTER(c_double)),
+                ("drive_T1", POINTER(c_double)), ("drive_n", c_size_t), ("drive", TorqueFn),
+                ("drive_ctx", c_void_p), ("load", TorqueFn), ("load_ctx", c_void_p)]
+
+
 _C_NAMES = {"from_": "from"}
 
 
@@ -141,7 +151,7 @@ for _cls, _cname in [(Case_t, "gd_case"), (Analysis_t, "gd_analysis"), (Summary_
                      (AnalyzeOpts, "gd_analyze_opts"), (SweepParam, "gd_sweep_param"),
                      (SweepDef, "gd_sweep_def"), (SweepOpts, "gd_sweep_opts"),
                      (SweepSummary, "gd_sweep_summary"), (OrbitCaseOpts, "gd_orbit_case_opts"),
-                     (ContinueCaseOpts, "gd_continue_case_opts")]:
+                     (ContinueCaseOpts, "gd_continue_case_opts"), (Inputs, "gd_inputs")]:
     _check_layout(_cls, _cname)
 
 
@@ -200,7 +210,7 @@ _proto("gd_fs_remove_tree", c_int, c_char_p, ErrP)
 # the embedding API (gd_embed.h) and the JSON texts (gd_json.h)
 _proto("gd_free", None, c_void_p)
 RunnerP = c_void_p
-_proto("gd_runner_create", RunnerP, CaseP, c_void_p, ErrP)
+_proto("gd_runner_create", RunnerP, CaseP, POINTER(Inputs), ErrP)
 _proto("gd_runner_free", None, RunnerP)
 _proto("gd_runner_rows_total", c_size_t, RunnerP)
 _proto("gd_runner_time", c_double, RunnerP)

@@ -113,11 +113,65 @@ def _rows_of_strobes(ptr: Any, n: int) -> np.ndarray:
     return np.ctypeslib.as_array(ptr, shape=(n, GD_COLUMNS)).copy()
 
 
-def _simulate_memory(case: Case) -> Result:
+class _Inputs:
+    """gd_inputs from numpy arrays and Python callables, kept alive for the run; a callable's
+    exception is kept and raised after the run (the library sees NaN: GD_ECALLBACK)."""
+
+    def __init__(self, mesh_table: Any, drive_table: Any, drive: Any, load: Any) -> None:
+        self.struct = _lib.Inputs()
+        self.keep: list = []
+        self.error: Optional[BaseException] = None
+        if mesh_table is not None:
+            self.struct.mesh_theta, self.struct.mesh_k, self.struct.mesh_n = \
+                self._pair(mesh_table, "mesh_table")
+        if drive_table is not None:
+            self.struct.drive_t, self.struct.drive_T1, self.struct.drive_n = \
+                self._pair(drive_table, "drive_table")
+        if drive is not None:
+            self.struct.drive = self._callback(drive, "drive")
+        if load is not None:
+            self.struct.load = self._callback(load, "load")
+
+    def _pair(self, table: Any, name: str) -> tuple:
+        try:
+            x, y = table
+        except (TypeError, ValueError):
+            raise TypeError(f"{name}: a pair of equal-length 1-D arrays (x, y)") from None
+        x = np.ascontiguousarray(x, dtype=np.float64)
+        y = np.ascontiguousarray(y, dtype=np.float64)
+        if x.ndim != 1 or y.shape != x.shape:
+            raise TypeError(f"{name}: a pair of equal-length 1-D arrays (x, y), got shapes "
+                            f"{x.shape} and {y.shape}")
+        self.keep += [x, y]
+        dp = ctypes.POINTER(ctypes.c_double)
+        return x.ctypes.data_as(dp), y.ctypes.data_as(dp), x.size
+
+    def _callback(self, fn: Any, name: str) -> Any:
+        if not callable(fn):
+            raise TypeError(f"{name}: a callable f(t, q, v) -> torque in N m")
+
+        def call(ctx: Any, t: float, s: Any) -> float:
+            if self.error is not None:
+                return math.nan
+            try:
+                st = s.contents
+                return float(fn(t, np.array(st.q), np.array(st.v)))
+            except BaseException as e:  # kept, raised after the run
+                self.error = e
+                return math.nan
+
+        cb = _lib.TorqueFn(call)
+        self.keep.append(cb)
+        return cb
+
+
+def _simulate_memory(case: Case, inputs: Optional[_Inputs] = None) -> Result:
     lib = _lib.lib
     err = _lib.new_error()
-    r = lib.gd_runner_create(case._ptr, None, byref(err))
+    r = lib.gd_runner_create(case._ptr, byref(inputs.struct) if inputs else None, byref(err))
     if not r:
+        if inputs is not None and inputs.error is not None:
+            raise inputs.error
         raise _refusal(err, case)
     try:
         n = int(lib.gd_runner_rows_total(r))
@@ -140,6 +194,8 @@ def _simulate_memory(case: Case) -> Result:
             lib.gd_runner_set_stop(r, None)
             if guard.hit:
                 return None  # type: ignore[return-value]  # the guard raises KeyboardInterrupt
+        if inputs is not None and inputs.error is not None:
+            raise inputs.error
         if rc not in (_lib.GD_OK, _lib.GD_EDIVERGE, _lib.GD_ENOCONV):
             raise GeardynError(_lib.message(err, rc), _lib.status_name(rc))
         ptr = c_void_p()
@@ -179,7 +235,8 @@ def _run_outdir(case: Case, outdir: str, force: bool) -> None:
 
 
 def simulate(case: Optional[Case] = None, outdir: Optional[PathLike] = None, *,
-             force: bool = False) -> Result:
+             force: bool = False, mesh_table: Any = None, drive_table: Any = None,
+             drive: Any = None, load: Any = None) -> Result:
     """Run case (None: the built-in default, Case()) as `geardyn simulate` does, with the
     same bits.
 
@@ -188,8 +245,22 @@ def simulate(case: Optional[Case] = None, outdir: Optional[PathLike] = None, *,
     `geardyn simulate CASE -o OUTDIR [--force]` does (case.yaml, timeseries.h5, poincare.csv,
     summary.json) and reads it back. A bad case raises CaseError before any work; a run that
     diverges is a result with status "diverged" (its rows up to there); Ctrl-C stops the run
-    within about 0.5 s and raises KeyboardInterrupt. The call releases the GIL."""
+    within about 0.5 s and raises KeyboardInterrupt. The call releases the GIL.
+
+    In memory, the case's tables and torque laws may be replaced (gd_model_create_inputs,
+    doc/api.md "Tables and torques from arrays or callbacks"): mesh_table = (theta1 [rad],
+    k [N/m]) over one mesh period as mesh.table holds it, drive_table = (t [s], T1 [N m]) as
+    drive.table holds it, and drive / load = f(t [s], q, v) -> T1 / T2 [N m], called once per
+    sub-step with the state predicted at its midpoint (q, v: numpy copies of the 12 DOF, v
+    absolute). A callable is called from this thread under the GIL: a run costs a few
+    microseconds more per step. Its exception stops the run and is raised."""
     case = _check_case(case)
+    given = [x is not None for x in (mesh_table, drive_table, drive, load)]
+    if any(given):
+        if outdir is not None:
+            raise ValueError("simulate: mesh_table, drive_table, drive and load run in memory "
+                             "only (outdir=None): an OUTDIR's case.yaml could not re-run them")
+        return _simulate_memory(case, _Inputs(mesh_table, drive_table, drive, load))
     if outdir is None:
         return _simulate_memory(case)
     path = os.fspath(outdir)
