@@ -161,7 +161,8 @@ enum drive_mode {
   DRIVE_TIME = 0,  /* eq. (18), phase om t */
   DRIVE_ANGLE = 1, /* eq. (18), phase n theta1 (drive.ripple_order n), at the step's predicted
                       angle */
-  DRIVE_TABLE = 2  /* drive.table, linear in t */
+  DRIVE_TABLE = 2, /* drive.table, linear in t */
+  DRIVE_HELD = 3   /* a drive callback's torque st.T1, held over the sub-step (smooth_begin) */
 };
 
 struct gd_sim {
@@ -236,14 +237,12 @@ struct gd_sim {
     double v[GD_NDOF], a[GD_NDOF];
     mesh_eval me;
   } evc;
-  /* the torque callbacks of the model's gd_inputs (smooth_begin). A drive callback's torque
-     st.T1 is read by the step as the drive table of one row at t = +inf (cb_never): the
-     table's lookup gives its first value at every t, so the table law's code serves it */
+  /* the torque callbacks of the model's gd_inputs (smooth_begin); a drive callback's torque
+     is st.T1 (DRIVE_HELD) */
   gd_torque_fn cb_drive, cb_load;
   void *cb_drive_ctx, *cb_load_ctx;
   int cb_law;                      /* a smooth_law: the load's under callbacks without a load
                                       callback (SMOOTH_NONE: relay, constant) */
-  double cb_never;                 /* +inf */
 };
 
 /* ---------------------------------------------------------------- phases and the k_m table */

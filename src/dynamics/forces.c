@@ -40,13 +40,7 @@ void gdi_forces_init(gd_sim *s, const gd_case *c, const gd_geometry *g,
                                                  : DRIVE_TIME;
   gdi_model_drive_table(s->m, &s->dtab_t, &s->dtab_T, &s->dtab_n);
   gdi_model_callbacks(s->m, &s->cb_drive, &s->cb_drive_ctx, &s->cb_load, &s->cb_load_ctx);
-  if (s->cb_drive) {
-    s->drive_mode = DRIVE_TABLE;
-    s->cb_never = GD_INF;
-    s->dtab_t = &s->cb_never;
-    s->dtab_T = &s->st.T1;
-    s->dtab_n = 1;
-  }
+  if (s->cb_drive) s->drive_mode = DRIVE_HELD;
   s->e_m = c->mesh.ste_mean;
   s->e_r = c->mesh.ste_amplitude;
   s->ord = (double)c->mesh.ste_order;

@@ -51,9 +51,11 @@ static inline double drive_torque_direct(const gd_sim *s, double t) {
 
 /* the drive torque of a ripple of order n at gear 1's absolute angle theta1 (the step's
    predicted one: its error, of the order of the step's local error, moves T1 by T_f n times
-   it), or of drive.table at t (mut: the mutable sim, whose lookup hint it keeps) */
+   it), a drive callback's held torque, or drive.table at t (mut: the mutable sim, whose
+   lookup hint it keeps) */
 static inline double drive_torque_state(const gd_sim *s, gd_sim *mut, double t, double theta1) {
   if (s->drive_mode == DRIVE_ANGLE) return drive_torque_cos(s, cos(s->ripple_n * theta1));
+  if (s->drive_mode == DRIVE_HELD) return s->st.T1;
   return gdi_table_linear(s->dtab_t, s->dtab_T, s->dtab_n, t, mut ? &mut->dtab_hint : NULL);
 }
 
