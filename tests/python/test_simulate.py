@@ -66,7 +66,8 @@ def test_bits_equal_the_program(pair):
 
 
 def test_bits_equal_h5py(pair):
-    h5py = pytest.importorskip("h5py")
+    # python3-h5py is in scripts/bootstrap.sh: a missing one fails here rather than skipping
+    import h5py
     case, out = pair
     r = geardyn.simulate(case)
     with h5py.File(os.path.join(out, "timeseries.h5"), "r") as f:
