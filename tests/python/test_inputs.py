@@ -22,6 +22,12 @@ def case(example):
     return c
 
 
+def write_table(path, header, x, y):
+    """a two-column CSV table as the case files' readers take it, every digit kept"""
+    path.write_text(header + "\n" + "".join("%.17g,%.17g\n" % r for r in zip(x, y)))
+    return str(path)
+
+
 def columns_equal(a, b):
     return all(same_bits(a[k], b[k]) for k in geardyn.COLUMNS)
 
@@ -48,11 +54,9 @@ def test_load_callback_is_the_constant_law(case):
 def test_drive_table_from_arrays_is_the_file(case, tmp_path):
     t = np.linspace(0.0, 0.03, 31)
     T1 = 100.0 + 10.0 * np.sin(300.0 * t)
-    path = tmp_path / "drive.csv"
-    path.write_text("t[s],T1[N*m]\n" + "".join("%.17g,%.17g\n" % r for r in zip(t, T1)))
     filed = case.copy()
     filed["drive.law"] = "table"
-    filed["drive.table"] = str(path)
+    filed["drive.table"] = write_table(tmp_path / "drive.csv", "t[s],T1[N*m]", t, T1)
     assert columns_equal(geardyn.simulate(filed), geardyn.simulate(case, drive_table=(t, T1)))
 
 
@@ -60,11 +64,9 @@ def test_mesh_table_from_arrays_is_the_file(case, tmp_path):
     z1 = int(case["gear1.teeth"])
     theta = np.arange(16) * (2.0 * math.pi / z1) / 16
     k = 3.3e8 * (1.0 + 0.2 * np.cos(z1 * theta))
-    path = tmp_path / "mesh.csv"
-    path.write_text("theta1[rad],k[N/m]\n" + "".join("%.17g,%.17g\n" % r for r in zip(theta, k)))
     filed = case.copy()
     filed["mesh.model"] = "table"
-    filed["mesh.table"] = str(path)
+    filed["mesh.table"] = write_table(tmp_path / "mesh.csv", "theta1[rad],k[N/m]", theta, k)
     assert columns_equal(geardyn.simulate(filed), geardyn.simulate(case, mesh_table=(theta, k)))
 
 
