@@ -71,6 +71,7 @@ int main(void) {
   FIELD(gd_analyze_opts, lyapunov_max_s);
   FIELD(gd_analyze_opts, observable);
   FIELD(gd_analyze_opts, write_json);
+  FIELD(gd_analyze_opts, spectrum_samples_max);
   FIELD(gd_sweep_param, key);
   FIELD(gd_sweep_param, from);
   FIELD(gd_sweep_param, to);

@@ -220,6 +220,36 @@ int gdi_impacts_begin(gdi_impacts_acc *a, double b, double t0, double period,
 void gdi_impacts_add(gdi_impacts_acc *a, const double *t, const double *p, size_t n);
 void gdi_impacts_finish(gdi_impacts_acc *a);
 
+/* the most samples one spectrum of analyze takes: a longer window is cut into the fewest
+   equal segments of at most this many, whose spectra are averaged (analyze.c) */
+#define GDI_SPECTRUM_SEGMENT ((size_t)1 << 20)
+
+/* rows given in order, in chunks, resampled on the grid from + k h, k < m (resample.c): each
+   grid point's values, the cubic splines of the rows at min(from + k h, t_last), go to the
+   sink in order of k as soon as the rows around them are in; the same values as one spline
+   over all n_rows rows (to rounding), in memory bounded by a chunk. */
+enum { GDI_RESAMPLE_MAX = 2 };
+typedef int (*gdi_resample_sink)(void *user, size_t k, const double *v, gd_error *err);
+typedef struct gdi_resampler {
+  int nv;                  /* values per row */
+  double from, h, t_last;  /* the grid; the last row's time */
+  size_t m, k;             /* grid points; the next one to give */
+  size_t n_rows, rows;     /* the series' rows; those given so far */
+  double *t, *v[GDI_RESAMPLE_MAX];  /* the buffered rows */
+  size_t n, cap;
+} gdi_resampler;
+int gdi_resampler_init(gdi_resampler *rs, int nv, double from, double h, size_t m,
+                       double t_last, size_t n_rows, gd_error *err);
+/* the next n rows: t[i] and the values v[j][i], j < nv; a sink's failure is returned */
+int gdi_resampler_add(gdi_resampler *rs, const double *t, const double *const *v, size_t n,
+                      gdi_resample_sink sink, void *user, gd_error *err);
+void gdi_resampler_free(gdi_resampler *rs);
+
+/* gd_order_spectrum over `revs` revolutions from theta_start, n_out samples: theta[0] <=
+   theta_start and theta[n - 1] >= theta_start + revs 2 pi (up to the last sample) */
+int gdi_order_spectrum_at(const double *theta, const double *x, size_t n, double theta_start,
+                          double revs, size_t n_out, gd_spectrum *out, gd_error *err);
+
 #define GD_FAIL(err, code, ...) return gdi_fail((err), (code), __VA_ARGS__)
 
 #endif

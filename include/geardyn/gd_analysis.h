@@ -370,9 +370,13 @@ typedef struct gd_analyze_opts {
   double lyapunov_max_s;      ///< cap on the simulated window of the re-run (s), 0: 2 s
   const char *observable;     ///< column for spectrum, 0-1 test, periodicity (NULL: "dte")
   bool write_json;            ///< write OUTDIR/analysis.json (atomically)
+  size_t spectrum_samples_max; ///< the most samples one spectrum takes, at least 64 (0:
+                              ///< 2^20): a longer window is cut into the fewest equal
+                              ///< segments of at most this many, their spectra averaged
 } gd_analyze_opts;
 
-/// Default options: lyapunov on, cap 2 s, observable dte, write_json on.
+/// Default options: lyapunov on, cap 2 s, observable dte, write_json on, segments of at most
+/// 2^20 samples.
 GD_API void gd_analyze_opts_default(gd_analyze_opts *o);
 
 /// Everything analyze reports (doc/analysis.md, JSON keys).
@@ -394,7 +398,9 @@ typedef struct gd_analysis {
   gd_impacts impacts;
   size_t n_peaks;
   gd_peak peaks[GD_ANALYSIS_MAX_PEAKS];  ///< spectrum lines, Hz
-  double resolution_hz;
+  double resolution_hz;       ///< Hz, one segment's bin width
+  size_t spectrum_segments;   ///< segments averaged by both spectra: 1, or more for a window
+                              ///< of over 2^20 samples (doc/analysis.md, "Long runs")
   size_t spectral_lines;      ///< lines above 1e-3 of the largest
   double broadband_floor;     ///< median bin / largest
   size_t n_order_peaks;

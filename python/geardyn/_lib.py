@@ -81,7 +81,7 @@ class Series(Structure):
 
 class AnalyzeOpts(Structure):
     _fields_ = [("lyapunov", c_bool), ("lyapunov_max_s", c_double), ("observable", c_char_p),
-                ("write_json", c_bool)]
+                ("write_json", c_bool), ("spectrum_samples_max", c_size_t)]
 
 
 class SweepParam(Structure):

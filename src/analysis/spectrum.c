@@ -212,11 +212,19 @@ int gd_order_spectrum(const double *theta, const double *x, size_t n, size_t n_o
   for (size_t i = 1; i < n; i++)
     if (!(theta[i] > theta[i - 1]))
       GD_FAIL(err, GD_EINVAL, "order spectrum: the angle must increase strictly (sample %zu)", i);
-
   /* an integer number of revolutions keeps integer orders on bins */
   double revs = floor((theta[n - 1] - theta[0]) / (2.0 * M_PI));
   if (revs < 1) GD_FAIL(err, GD_EINVAL, "order spectrum: the angle spans less than a revolution");
-  if (n_out == 0) n_out = n;
+  return gdi_order_spectrum_at(theta, x, n, theta[0], revs, n_out == 0 ? n : n_out, out, err);
+}
+
+int gdi_order_spectrum_at(const double *theta, const double *x, size_t n, double theta_start,
+                          double revs, size_t n_out, gd_spectrum *out, gd_error *err) {
+  out->n = 0;
+  out->amp = NULL;
+  out->df = 0;
+  if (n < 4 || !(revs >= 1) || !(theta[0] <= theta_start))
+    GD_FAIL(err, GD_EINVAL, "order spectrum: need 4 samples, a revolution, the start inside");
   if (n_out < 4) n_out = 4;
   double span = revs * 2.0 * M_PI, dth = span / (double)n_out;
 
@@ -232,7 +240,7 @@ int gd_order_spectrum(const double *theta, const double *x, size_t n, size_t n_o
     rc = gdi_fail(err, GD_ENOMEM, "order spectrum: spline setup failed");
   } else {
     for (size_t i = 0; i < n_out; i++) {
-      double th = theta[0] + (double)i * dth;
+      double th = theta_start + (double)i * dth;
       if (th > theta[n - 1]) th = theta[n - 1];
       y[i] = gsl_interp_eval(sp, theta, x, th, acc);
     }
