@@ -1,6 +1,6 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /* report_spectra.c: the figures of a case's analysis: the spectrum and the order spectrum
-   (computed here from the stored series) and the Lyapunov exponent's running estimate */
+   (the analysis' own, gd_analyze_spectra) and the Lyapunov exponent's running estimate */
 #define _POSIX_C_SOURCE 200809L
 #include <math.h>
 #include <stdio.h>
@@ -35,6 +35,7 @@ enum { MAX_PEAKS = GD_ANALYSIS_MAX_PEAKS };
 /* a curve in display units, with labelled marks (spectral peaks) and a reference line */
 typedef struct curve_fig {
   double *x, *y;                 /* n points, display units */
+  double *y_log;                 /* a spectrum's log amplitudes (owned), decimated into y */
   size_t n;
   double px[MAX_PEAKS], py[MAX_PEAKS];
   char plabel[MAX_PEAKS][40];
@@ -110,17 +111,21 @@ static void draw_curve(void *ctx) {
 }
 
 /* fill f from spectrum s (bins df apart, amplitudes in SI unit si) up to xmax: log10 of the
-   amplitude in a readable unit, the floor 8 decades below the largest line */
-static void curve_from_spectrum(curve_fig *f, const gd_spectrum *s, const char *si, double xmax,
-                                case_data *d, const gd_peak *peaks, size_t npeaks) {
+   amplitude in a readable unit, the floor 8 decades below the largest line; 0, or -1 after
+   printing why (f->y_log, the log amplitudes, is the caller's to free) */
+static int curve_from_spectrum(curve_fig *f, const gd_spectrum *s, const char *si, double xmax,
+                               case_data *d, const gd_peak *peaks, size_t npeaks) {
   double amax = 0;
   size_t nb = s->n;
   if (xmax > 0 && (size_t)(xmax / s->df) + 1 < nb) nb = (size_t)(xmax / s->df) + 1;
   for (size_t i = 1; i < nb; i++) amax = fmax(amax, s->amp[i]);
   plot_unit u = plot_unit_for(si, amax);
   double lmax = amax > 0 ? log10(amax * u.factor) : 0.0, lfloor = lmax - 8.0;
-  /* log amplitudes into the scratch buffer (the series' |dthx2| is no longer needed) */
-  double *ly = d->work;
+  double *ly = f->y_log = malloc(nb * sizeof *ly);
+  if (!ly) {
+    report_error("out of memory for a spectrum of %zu bins", nb);
+    return -1;
+  }
   for (size_t i = 0; i < nb; i++) {
     double a = s->amp[i] * u.factor;
     ly[i] = a > 0 ? fmax(log10(a), lfloor) : lfloor;
@@ -142,153 +147,103 @@ static void curve_from_spectrum(curve_fig *f, const gd_spectrum *s, const char *
     f->np++;
   }
   snprintf(f->ylabel, sizeof f->ylabel, "amplitude [%s] (log scale)", u.label);
+  return 0;
 }
 
-/* peaks listed in analysis.json under obj ("frequency_hz" or "order", "amplitude", "label") */
-static size_t peaks_from_json(const cJSON *obj, bool orders, gd_peak *peaks) {
-  const cJSON *list = cJSON_GetObjectItemCaseSensitive(obj, "peaks");
-  size_t k = 0;
-  const cJSON *p;
-  cJSON_ArrayForEach(p, list) {
-    if (k >= MAX_PEAKS) break;
-    const cJSON *x = cJSON_GetObjectItemCaseSensitive(p, orders ? "order" : "frequency_hz");
-    if (!cJSON_IsNumber(x)) x = cJSON_GetObjectItemCaseSensitive(p, "frequency");
-    const cJSON *a = cJSON_GetObjectItemCaseSensitive(p, "amplitude");
-    const cJSON *l = cJSON_GetObjectItemCaseSensitive(p, "label");
-    if (!cJSON_IsNumber(x) || !cJSON_IsNumber(a)) continue;
-    peaks[k].frequency = x->valuedouble;
-    peaks[k].amplitude = a->valuedouble;
-    snprintf(peaks[k].label, sizeof peaks[k].label, "%s", cJSON_IsString(l) ? l->valuestring : "");
-    k++;
-  }
-  return k;
-}
-
-/* what both spectra are taken of: the signal (column cx, unit) over the steady state's n rows
-   from i0, the mesh order z1 and the mesh and drive frequencies that label the peaks */
+/* what both spectra are taken of: the signal (its unit), the mesh order z1 and the mesh and
+   drive frequencies that label the peaks, with the analysis' spectra and peaks */
 typedef struct spectrum_src {
   const char *signal, *unit;
-  int cx;
-  size_t i0, n;
   int z1;
-  double f_mesh, f_drive;
+  gd_analysis *an;
+  gd_spectrum sp, so;
 } spectrum_src;
 
 /* the amplitude spectrum over time */
-static int spectrum_figure(const char *stage, case_data *d, const spectrum_src *in) {
+static int spectrum_figure(const char *stage, case_data *d, spectrum_src *in) {
   report_case *rc = d->rc;
-  const cJSON *an = rc->analysis;
-  const double *t = d->ts.col[d->c_t];
-  double dt = (t[d->ts.n - 1] - t[in->i0]) / (double)(in->n - 1);
-  int status = 0;
-  gd_error err = {0};
-  gd_spectrum s = {0};
+  const gd_analysis *an = in->an;
   curve_fig f;
   memset(&f, 0, sizeof f);
-  gd_peak peaks[MAX_PEAKS];
-  if (gd_spectrum_compute(d->ts.col[in->cx] + in->i0, in->n, dt, &s, &err) == GD_OK) {
-    size_t np = an ? peaks_from_json(cJSON_GetObjectItemCaseSensitive(an, "spectrum"), false, peaks) : 0;
-    const char *from = "analysis.json";
-    if (np == 0) {
-      np = gd_spectrum_peaks(&s, 1e-3, peaks, 12);
-      gd_spectrum_label(peaks, np, in->f_mesh, in->f_drive, 2.0 * s.df + 0.01 * in->f_drive);
-      from = "this report";
-    }
-    double fmax = in->f_mesh > 0 ? 3.6 * in->f_mesh : 0.0;
-    curve_from_spectrum(&f, &s, in->unit, fmax, d, peaks, np);
-    snprintf(f.title, sizeof f.title, "%s: spectrum of %s over the steady state", rc->name,
-             in->signal);
-    snprintf(f.xlabel, sizeof f.xlabel, "frequency [Hz]");
-    snprintf(f.note, sizeof f.note, "f#dm#u = %.1f Hz, f#dT#u = %.1f Hz; peaks labelled by %s",
-             in->f_mesh, in->f_drive, from);
-    char cap[256];
-    snprintf(cap, sizeof cap, "Amplitude spectrum of %s over the steady state (Hann window, "
-             "envelope per pixel column); peaks labelled as mesh (fm) and drive (fT) harmonics "
-             "and sidebands.", in->signal);
-    status = report_draw_figure(stage, rc, "spectrum", cap, FIG_H, draw_curve, &f);
-  } else {
-    report_note(rc, "spectrum skipped: %s", err.msg);
-  }
-  gd_spectrum_free(&s);
+  double fmax = an->mesh_frequency > 0 ? 3.6 * an->mesh_frequency : 0.0;
+  if (curve_from_spectrum(&f, &in->sp, in->unit, fmax, d, an->peaks, an->n_peaks) != 0)
+    return -1;
+  snprintf(f.title, sizeof f.title, "%s: spectrum of %s over the steady state", rc->name,
+           in->signal);
+  snprintf(f.xlabel, sizeof f.xlabel, "frequency [Hz]");
+  snprintf(f.note, sizeof f.note, "f#dm#u = %.1f Hz, f#dT#u = %.1f Hz; %zu segment%s",
+           an->mesh_frequency, an->drive_frequency, an->spectrum_segments,
+           an->spectrum_segments == 1 ? "" : "s averaged");
+  char cap[320];
+  snprintf(cap, sizeof cap, "Amplitude spectrum of %s over the steady window (Hann window%s, "
+           "envelope per pixel column); peaks labelled as mesh (fm) and drive (fT) harmonics "
+           "and sidebands.", in->signal,
+           an->spectrum_segments > 1 ? ", the mean power of equal segments" : "");
+  int status = report_draw_figure(stage, rc, "spectrum", cap, FIG_H, draw_curve, &f);
+  free(f.y_log);
   return status;
 }
 
 /* the order spectrum: the signal resampled on the absolute gear-1 angle */
-static int order_spectrum_figure(const char *stage, case_data *d, const spectrum_src *in) {
+static int order_spectrum_figure(const char *stage, case_data *d, spectrum_src *in) {
   report_case *rc = d->rc;
-  const cJSON *an = rc->analysis;
-  const double *t = d->ts.col[d->c_t];
-  int cth = report_column("thx1"), cw = report_column("dthx1");
-  size_t i0 = in->i0, n = in->n;
-  double *theta = cth >= 0 && cw >= 0 ? malloc(n * sizeof(double)) : NULL;
-  gd_spectrum os = {0};
-  gd_error oerr = {0};
-  if (theta) {
-    double w0 = d->ts.col[cw][0];
-    for (size_t i = 0; i < n; i++) theta[i] = d->ts.col[cth][i0 + i] + w0 * t[i0 + i];
-    if (w0 < 0)
-      for (size_t i = 0; i < n; i++) theta[i] = -theta[i];
+  const gd_analysis *an = in->an;
+  if (!in->so.amp) {
+    report_note(rc, "order spectrum skipped: gear 1 turns less than a revolution in the steady "
+                    "window, or not monotonically");
+    return 0;
   }
-  int status = 0;
-  if (theta && gd_order_spectrum(theta, d->ts.col[in->cx] + i0, n, 0, &os, &oerr) == GD_OK) {
-    gd_peak peaks[MAX_PEAKS];
-    size_t np = an ? peaks_from_json(cJSON_GetObjectItemCaseSensitive(an, "order_spectrum"), true, peaks) : 0;
-    const char *from = "analysis.json";
-    if (np == 0) {
-      np = gd_spectrum_peaks(&os, 1e-3, peaks, 12);
-      if (in->z1 > 0) gd_order_label(peaks, np, in->z1, 2.0 * os.df + 0.02);
-      from = "this report";
-    }
-    curve_fig f;
-    memset(&f, 0, sizeof f);
-    curve_from_spectrum(&f, &os, in->unit, in->z1 > 0 ? 3.6 * in->z1 : 0.0, d, peaks, np);
-    snprintf(f.title, sizeof f.title, "%s: order spectrum of %s (per revolution of gear 1)",
-             rc->name, in->signal);
-    snprintf(f.xlabel, sizeof f.xlabel, "order [cycles per revolution of gear 1]");
-    snprintf(f.note, sizeof f.note, "mesh order z#d1#u = %d; peaks labelled by %s", in->z1, from);
-    status = report_draw_figure(stage, rc, "order_spectrum",
-                    "Order spectrum: the signal resampled on the gear-1 angle, so that the mesh "
-                    "order z1 and its harmonics stay sharp while the speed varies.",
-                    FIG_H, draw_curve, &f);
-  } else {
-    report_note(rc, "order spectrum skipped: %s", theta ? oerr.msg : "no thx1 column");
-  }
-  gd_spectrum_free(&os);
-  free(theta);
+  curve_fig f;
+  memset(&f, 0, sizeof f);
+  if (curve_from_spectrum(&f, &in->so, in->unit, in->z1 > 0 ? 3.6 * in->z1 : 0.0, d,
+                          an->order_peaks, an->n_order_peaks) != 0)
+    return -1;
+  snprintf(f.title, sizeof f.title, "%s: order spectrum of %s (per revolution of gear 1)",
+           rc->name, in->signal);
+  snprintf(f.xlabel, sizeof f.xlabel, "order [cycles per revolution of gear 1]");
+  snprintf(f.note, sizeof f.note, "mesh order z#d1#u = %d", in->z1);
+  int status = report_draw_figure(stage, rc, "order_spectrum",
+                  "Order spectrum: the signal resampled on the gear-1 angle, so that the mesh "
+                  "order z1 and its harmonics stay sharp while the speed varies.",
+                  FIG_H, draw_curve, &f);
+  free(f.y_log);
   return status;
 }
 
-/* spectrum and order spectrum of the steady state, computed from the stored series with the
-   library's FFTW path; peaks and labels from analysis.json when present, else found here */
+/* spectrum and order spectrum of the steady window, as the analysis takes them
+   (gd_analyze_spectra: the same window, segments, resampling and peaks as analysis.json, in
+   bounded memory), of the observable analysis.json names (dte without one) */
 int report_spectrum_figures(const char *stage, case_data *d) {
   report_case *rc = d->rc;
-  const cJSON *an = rc->analysis;
-  const cJSON *obs = report_json_pointer(an, "/spectrum/observable");
+  const cJSON *obs = report_json_pointer(rc->analysis, "/spectrum/observable");
   spectrum_src in;
   memset(&in, 0, sizeof in);
-  in.signal = cJSON_IsString(obs) ? obs->valuestring : "dte";
-  in.cx = report_column(in.signal);
-  if (in.cx < 0) in.cx = report_column(in.signal = "dte");
-  in.i0 = d->i_ss;
-  in.n = d->ts.n - d->i_ss;
-  if (in.cx < 0 || in.n < 16) {
-    report_note(rc, "spectra skipped: no %s column or too short a steady state", in.signal);
-    return 0;
-  }
-  const char *unit = gd_column_unit(in.cx);
+  in.signal = cJSON_IsString(obs) && report_column(obs->valuestring) >= 0 ? obs->valuestring
+                                                                           : "dte";
+  const char *unit = gd_column_unit(report_column(in.signal));
   in.unit = unit ? unit : "";
   in.z1 = rc->have_case ? rc->kase.gear1.teeth : 0;
-  int cw = report_column("dthx1");
-  const int need[3] = {in.cx, cw, report_column("thx1")};
-  if (report_case_columns(d, need, 3) != 0) return -1;
-  double wmean = 0;
-  for (size_t i = in.i0; i < d->ts.n; i++) wmean += d->ts.col[cw][i];
-  wmean /= (double)in.n;
-  in.f_mesh = report_jnum(an, "/spectrum/mesh_frequency_hz",
-                   in.z1 > 0 ? in.z1 * fabs(wmean) / (2 * M_PI) : 0.0);
-  in.f_drive = report_jnum(an, "/spectrum/drive_frequency_hz", d->period_T > 0 ? 1.0 / d->period_T : 0.0);
-  int status = spectrum_figure(stage, d, &in);
-  status |= order_spectrum_figure(stage, d, &in);
+  in.an = malloc(sizeof *in.an);
+  if (!in.an) {
+    report_error("out of memory");
+    return -1;
+  }
+  gd_analyze_opts o;
+  gd_analyze_opts_default(&o);
+  o.lyapunov = false;
+  o.write_json = false;
+  o.observable = in.signal;
+  gd_error err = {0};
+  int status = 0;
+  if (gd_analyze_spectra(rc->outdir, &o, in.an, &in.sp, &in.so, &err) == GD_OK) {
+    status = spectrum_figure(stage, d, &in);
+    status |= order_spectrum_figure(stage, d, &in);
+  } else {
+    report_note(rc, "spectra skipped: %s", err.msg);
+  }
+  gd_spectrum_free(&in.sp);
+  gd_spectrum_free(&in.so);
+  free(in.an);
   return status;
 }
 

@@ -425,6 +425,17 @@ typedef struct gd_analysis {
 GD_API int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out,
                       gd_error *err);
 
+/// The spectra of gd_analyze alone, with their bins: OUTDIR's steady window, its spectrum and
+/// order spectrum (the same segments, resampling and peaks as gd_analyze; no impacts,
+/// fatigue, 0-1 test or Lyapunov, and nothing written). out gets the window's and the
+/// spectra's fields (the rest cleared); *spectrum and *order (nullable) own their bins (free
+/// with gd_spectrum_free); *order is left empty, with a warning, when gear 1 turns less than
+/// a revolution in the window. In memory bounded whatever the duration (doc/analysis.md,
+/// "Long runs"). Nullable: opts (defaults), err.
+GD_API int gd_analyze_spectra(const char *outdir, const gd_analyze_opts *opts,
+                              gd_analysis *out, gd_spectrum *spectrum, gd_spectrum *order,
+                              gd_error *err);
+
 /// Largest Lyapunov exponent transverse to the free rotation of case c (doc/analysis.md,
 /// Largest Lyapunov exponent): a re-run with located events, the reference's T2(t) shared by
 /// the copy (open loop), the mass-weighted (q, v) metric. Window: from steady_state_from for duration_s (<= 0: the

@@ -832,6 +832,32 @@ int gd_analyze(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out
   return rc;
 }
 
+int gd_analyze_spectra(const char *outdir, const gd_analyze_opts *opts, gd_analysis *out,
+                       gd_spectrum *spectrum, gd_spectrum *order, gd_error *err) {
+  if (spectrum) *spectrum = (gd_spectrum){0};
+  if (order) *order = (gd_spectrum){0};
+  if (!outdir || !out) GD_FAIL(err, GD_EINVAL, "analyze: no output directory or result");
+  analyze_run r = {.outdir = outdir};
+  int rc = analyze_setup(opts, &r, out, err);
+  if (rc == GD_OK) rc = load_outdir(&r, err);
+  if (rc == GD_OK) rc = scan_times(&r, err);
+  if (rc == GD_OK) rc = steady_window(&r, out, err);
+  if (rc == GD_OK) rc = window_spectra(&r, out, err);
+  if (rc == GD_OK) {
+    spectra(&r, out, err);
+    if (spectrum) {
+      *spectrum = r.sp;
+      r.sp = (gd_spectrum){0};
+    }
+    if (order && r.order_rc == GD_OK) {
+      *order = r.so;
+      r.so = (gd_spectrum){0};
+    }
+  }
+  analyze_run_free(&r);
+  return rc;
+}
+
 /* the columns of the series in memory that the analysis reads: present, one length */
 static int check_series(const analyze_run *r, const gd_series *ts, const gd_series *pc,
                         gd_error *err) {

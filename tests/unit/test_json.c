@@ -263,6 +263,27 @@ static void check_analyze_series(void) {
   GD_CHECK(a->lyapunov_done && a->fatigue.present && a->poincare_samples > 0);
   same_analysis(a, b);
 
+  /* gd_analyze_spectra: the same window and peaks, and the bins they were picked from */
+  gd_spectrum sp = {0}, so = {0};
+  GD_CHECK_STATUS(gd_analyze_spectra(outdir, &o, b, &sp, &so, &err), GD_OK);
+  GD_CHECK(b->window_from == a->window_from && b->window_to == a->window_to);
+  GD_CHECK(b->resolution_hz == a->resolution_hz && b->spectrum_segments == 1);
+  GD_CHECK(sp.amp && so.amp && sp.df == a->resolution_hz && so.df == a->order_resolution);
+  GD_CHECK_EQ_INT(b->n_peaks, a->n_peaks);
+  GD_CHECK_EQ_INT(b->n_order_peaks, a->n_order_peaks);
+  gd_peak pk[GD_ANALYSIS_MAX_PEAKS];
+  size_t npk = gd_spectrum_peaks(&sp, 1e-3, pk, GD_ANALYSIS_MAX_PEAKS);
+  GD_CHECK_EQ_INT(npk, a->n_peaks);
+  for (size_t k = 0; k < npk && k < a->n_peaks; k++)
+    GD_CHECK(pk[k].frequency == a->peaks[k].frequency && pk[k].amplitude == a->peaks[k].amplitude &&
+             strcmp(b->peaks[k].label, a->peaks[k].label) == 0);
+  npk = gd_spectrum_peaks(&so, 1e-3, pk, GD_ANALYSIS_MAX_PEAKS);
+  GD_CHECK_EQ_INT(npk, a->n_order_peaks);
+  for (size_t k = 0; k < npk && k < a->n_order_peaks; k++)
+    GD_CHECK(pk[k].frequency == a->order_peaks[k].frequency);
+  gd_spectrum_free(&sp);
+  gd_spectrum_free(&so);
+
   /* gd_analysis_json is analysis.json, which gd_analyze wrote */
   char path[sizeof outdir + 32], *file = NULL, *text = NULL;
   snprintf(path, sizeof path, "%s/analysis.json", outdir);
