@@ -51,6 +51,28 @@ GD_API void gd_series_free(gd_series *s);
 GD_API int gd_series_read_columns(const char *outdir, const char *which, const int *cols,
                                   size_t ncols, gd_series *out, gd_error *err);
 
+/// A reader of OUTDIR's series `which` ("timeseries" or "poincare") chunk_rows rows at a
+/// time (HDF5 hyperslabs, CSV line by line), only the columns cols[0..ncols-1] (as for
+/// gd_series_read_columns): for series longer than memory should hold. The file is checked
+/// at open as gd_series_read_columns checks it (every HDF5 dataset present and of one
+/// length) and each CSV row as it is read. Close with gd_series_chunks_close (NULL is fine).
+typedef struct gd_series_chunks gd_series_chunks;
+GD_API int gd_series_chunks_open(const char *outdir, const char *which, const int *cols,
+                                 size_t ncols, size_t chunk_rows, gd_series_chunks **out,
+                                 gd_error *err);
+/// The next rows: chunk->n of them (0 at the end) from row *row0 (nullable) on, chunk->col[c]
+/// borrowed until the next call on r (NULL for the columns not asked for); do not free chunk.
+GD_API int gd_series_chunks_next(gd_series_chunks *r, gd_series *chunk, size_t *row0,
+                                 gd_error *err);
+/// Let the next chunk start at row `row` (0 ... the row count; forward or back). HDF5 reads
+/// from there directly; CSV reads on to it (from the header again for an earlier row), the
+/// rows passed over not parsed. GD_EINVAL past the last row.
+GD_API int gd_series_chunks_seek(gd_series_chunks *r, size_t row, gd_error *err);
+/// The series' row count into *n: HDF5 its datasets' length; CSV the lines counted (a pass
+/// over the rest of the file; where the next chunk starts does not change).
+GD_API int gd_series_chunks_rows(gd_series_chunks *r, size_t *n, gd_error *err);
+GD_API void gd_series_chunks_close(gd_series_chunks *r);
+
 /// Load OUTDIR/case.yaml into c (over the defaults).
 GD_API int gd_outdir_case(const char *outdir, gd_case *c, gd_error *err);
 

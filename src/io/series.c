@@ -1261,6 +1261,90 @@ int gdi_series_chunks_next(gdi_series_chunks *r, gd_series *chunk, size_t *row0,
   return GD_OK;
 }
 
+/* the next chunk from row `row` on: HDF5 sets the hyperslab's start; CSV reads on (from the
+   header again for an earlier row), the rows passed over not parsed */
+static int chunks_seek(gdi_series_chunks *r, size_t row, gd_error *err) {
+  if (!r->f) {
+    if (row > r->n)
+      GD_FAIL(err, GD_EINVAL, "%s: row %zu is past the series' %zu rows", r->path, row, r->n);
+    r->row = row;
+    return GD_OK;
+  }
+  if (row < r->row) {
+    if (fseeko(r->f, 0, SEEK_SET) != 0) GD_FAIL(err, GD_EIO, "%s: %s", r->path, strerror(errno));
+    int rc = csv_header_check(r->f, r->path, &r->line, &r->cap, err);
+    if (rc) return rc;
+    r->row = 0;
+  }
+  while (r->row < row) {
+    if (getline(&r->line, &r->cap, r->f) <= 0) {
+      if (ferror(r->f)) GD_FAIL(err, GD_EIO, "%s: read failed", r->path);
+      GD_FAIL(err, GD_EINVAL, "%s: row %zu is past the series' %zu rows", r->path, row, r->row);
+    }
+    r->row++;
+  }
+  return GD_OK;
+}
+
+/* the rows of the file: HDF5 its datasets' length; CSV the rows delivered or passed over and
+   the lines after them, counted and read again from where they start */
+static int chunks_rows(gdi_series_chunks *r, size_t *n, gd_error *err) {
+  if (!r->f) {
+    *n = r->n;
+    return GD_OK;
+  }
+  off_t at = ftello(r->f);
+  if (at < 0) GD_FAIL(err, GD_EIO, "%s: %s", r->path, strerror(errno));
+  size_t more = 0;
+  while (getline(&r->line, &r->cap, r->f) > 0) more++;
+  if (ferror(r->f)) GD_FAIL(err, GD_EIO, "%s: read failed", r->path);
+  clearerr(r->f);
+  if (fseeko(r->f, at, SEEK_SET) != 0) GD_FAIL(err, GD_EIO, "%s: %s", r->path, strerror(errno));
+  *n = r->row + more;
+  return GD_OK;
+}
+
+/* the public reader: the internal one behind a type of the public header */
+struct gd_series_chunks {
+  gdi_series_chunks *in;
+};
+
+int gd_series_chunks_open(const char *outdir, const char *which, const int *cols, size_t ncols,
+                          size_t chunk_rows, gd_series_chunks **out, gd_error *err) {
+  if (!out) GD_FAIL(err, GD_EINVAL, "gd_series_chunks_open: NULL argument");
+  *out = NULL;
+  gd_series_chunks *r = calloc(1, sizeof *r);
+  if (!r) GD_FAIL(err, GD_ENOMEM, "out of memory for the series reader");
+  int rc = gdi_series_chunks_open(outdir, which, cols, ncols, chunk_rows, &r->in, err);
+  if (rc) {
+    free(r);
+    return rc;
+  }
+  *out = r;
+  return GD_OK;
+}
+
+int gd_series_chunks_next(gd_series_chunks *r, gd_series *chunk, size_t *row0, gd_error *err) {
+  if (!r) GD_FAIL(err, GD_EINVAL, "gd_series_chunks_next: NULL argument");
+  return gdi_series_chunks_next(r->in, chunk, row0, err);
+}
+
+int gd_series_chunks_seek(gd_series_chunks *r, size_t row, gd_error *err) {
+  if (!r) GD_FAIL(err, GD_EINVAL, "gd_series_chunks_seek: NULL argument");
+  return chunks_seek(r->in, row, err);
+}
+
+int gd_series_chunks_rows(gd_series_chunks *r, size_t *n, gd_error *err) {
+  if (!r || !n) GD_FAIL(err, GD_EINVAL, "gd_series_chunks_rows: NULL argument");
+  return chunks_rows(r->in, n, err);
+}
+
+void gd_series_chunks_close(gd_series_chunks *r) {
+  if (!r) return;
+  gdi_series_chunks_close(r->in);
+  free(r);
+}
+
 int gd_series_read(const char *outdir, const char *which, gd_series *out, gd_error *err) {
   int all[GD_COLUMNS];
   for (int c = 0; c < GD_COLUMNS; c++) all[c] = c;

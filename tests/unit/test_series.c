@@ -267,6 +267,48 @@ static void chunks_match(const char *dir, const char *which, const gd_series *fu
   gdi_series_chunks_close(rd);
 }
 
+/* the public reader (gd_series_chunks): the rows of the full read bit for bit from a row
+   sought to (forward, back, at the end), and the row count, in either format */
+static void public_chunks_match(const char *dir, const char *which, const gd_series *full) {
+  gd_error err = {0};
+  const int cols[] = {0, 24};
+  gd_series_chunks *rd = NULL;
+  GD_CHECK_STATUS(gd_series_chunks_open(dir, which, cols, 2, 777, &rd, &err), GD_OK);
+  if (!rd) return;
+  size_t n = 0;
+  GD_CHECK_STATUS(gd_series_chunks_rows(rd, &n, &err), GD_OK);
+  GD_CHECK_EQ_INT(n, full->n);
+  const size_t starts[] = {full->n / 2 + 3, 5, full->n - 1, 0, full->n};
+  for (size_t s = 0; s < sizeof starts / sizeof starts[0]; s++) {
+    GD_CHECK_STATUS(gd_series_chunks_seek(rd, starts[s], &err), GD_OK);
+    size_t row = starts[s];
+    int same = 1;
+    for (;;) {
+      gd_series ch;
+      size_t r0 = 0;
+      GD_CHECK_STATUS(gd_series_chunks_next(rd, &ch, &r0, &err), GD_OK);
+      if (ch.n == 0) break;
+      same &= r0 == row && ch.col[1] == NULL && row + ch.n <= full->n &&
+              memcmp(ch.col[0], full->col[0] + row, ch.n * sizeof(double)) == 0 &&
+              memcmp(ch.col[24], full->col[24] + row, ch.n * sizeof(double)) == 0;
+      row += ch.n;
+      /* the count again in the middle of a pass: the pass goes on where it was */
+      if (s == 0 && r0 == starts[0]) {
+        GD_CHECK_STATUS(gd_series_chunks_rows(rd, &n, &err), GD_OK);
+        GD_CHECK_EQ_INT(n, full->n);
+      }
+    }
+    GD_CHECK(same);
+    GD_CHECK_EQ_INT(row, full->n);
+  }
+  GD_CHECK_STATUS(gd_series_chunks_seek(rd, full->n + 1, &err), GD_EINVAL);
+  GD_CHECK(strstr(err.msg, "past the series") != NULL);
+  gd_series_chunks_close(rd);
+  gd_series_chunks_close(NULL);
+  GD_CHECK_STATUS(gd_series_chunks_open(dir, which, cols, 2, 0, &rd, &err), GD_EINVAL);
+  GD_CHECK(rd == NULL);
+}
+
 /* a subset read of `which` equals the full read bit for bit in the columns asked for (in the
    order given, not sorted) and leaves every other column NULL */
 static void subset_matches(const char *dir, const char *which, size_t n) {
@@ -276,6 +318,7 @@ static void subset_matches(const char *dir, const char *which, size_t n) {
   GD_CHECK(matches(&full, n, n, 0));
   chunks_match(dir, which, &full, 1000);
   chunks_match(dir, which, &full, n + 1);
+  if (n > 0) public_chunks_match(dir, which, &full);
   const int cols[] = {31, 0, 12, 25, 6, 13};
   const size_t ncols = sizeof cols / sizeof cols[0];
   GD_CHECK_STATUS(gd_series_read_columns(dir, which, cols, ncols, &sub, &err), GD_OK);
