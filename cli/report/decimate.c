@@ -94,6 +94,82 @@ size_t plot_decimate_minmax(size_t n, const double *x, const double *y, double x
   return out;
 }
 
+/* the streamed envelope follows plot_decimate_minmax step by step: a row goes to the first
+   column from the current one whose right edge lies beyond it (the last column takes the
+   rest), a row right of the window ends it; each column's extremes are kept as the first
+   row holding them, written in row order */
+void plot_envelope_begin(plot_envelope *e, double xmin, double xmax, size_t columns, double *xo,
+                         double *yo) {
+  memset(e, 0, sizeof *e);
+  e->xmin = xmin;
+  e->xmax = xmax;
+  e->columns = columns;
+  e->xo = xo;
+  e->yo = yo;
+  e->stopped = columns == 0 || !(xmax > xmin);
+  if (e->stopped) return;
+  e->w = (xmax - xmin) / (double)columns;
+  e->edge = xmin + e->w;
+}
+
+/* column c's extremes written, in row order */
+static void envelope_column_end(plot_envelope *e) {
+  if (!e->have) return;
+  bool lo_first = e->kmin < e->kmax;
+  double xa = lo_first ? e->xlo : e->xhi, ya = lo_first ? e->ylo : e->yhi;
+  double xb = lo_first ? e->xhi : e->xlo, yb = lo_first ? e->yhi : e->ylo;
+  e->xo[e->m] = xa;
+  e->yo[e->m++] = ya;
+  if (e->kmin != e->kmax) {
+    e->xo[e->m] = xb;
+    e->yo[e->m++] = yb;
+  }
+  e->have = false;
+}
+
+void plot_envelope_add(plot_envelope *e, size_t n, const double *x, const double *y) {
+  for (size_t i = 0; i < n && !e->stopped; i++, e->k++) {
+    double xv = x[i], yv = y[i];
+    if (!e->started) {
+      if (xv < e->xmin) continue;
+      e->started = true;
+    }
+    if (xv > e->xmax) {
+      envelope_column_end(e);
+      e->stopped = true;
+      break;
+    }
+    while (e->c + 1 < e->columns && !(xv < e->edge)) {
+      envelope_column_end(e);
+      e->c++;
+      e->edge = e->xmin + (double)(e->c + 1) * e->w;
+    }
+    if (!e->have) {
+      e->have = true;
+      e->kmin = e->kmax = e->k;
+      e->xlo = e->xhi = xv;
+      e->ylo = e->yhi = yv;
+      continue;
+    }
+    if (yv < e->ylo) {
+      e->kmin = e->k;
+      e->xlo = xv;
+      e->ylo = yv;
+    }
+    if (yv > e->yhi) {
+      e->kmax = e->k;
+      e->xhi = xv;
+      e->yhi = yv;
+    }
+  }
+}
+
+size_t plot_envelope_end(plot_envelope *e) {
+  envelope_column_end(e);
+  e->stopped = true;
+  return e->m;
+}
+
 /* ---- trajectory decimation ---- */
 
 /* the set of cell pairs holds at most this many slots (8 bytes each), half of them used */

@@ -29,6 +29,26 @@ void plot_range(const double *v, size_t i0, size_t i1, plot_unit u, double off, 
 size_t plot_decimate_minmax(size_t n, const double *x, const double *y, double xmin, double xmax,
                             size_t columns, double *xo, double *yo);
 
+/* plot_decimate_minmax over rows given in pieces: begin with the window and the columns,
+   add the rows in their order (split anywhere, a pixel column's rows across pieces too),
+   end: xo, yo (2 * columns each) then hold what the one call writes, bit for bit, and end
+   returns its count. The rows before and after the window may be given or left out. */
+typedef struct plot_envelope {
+  double xmin, xmax, w, edge;  /* window, column width, right edge of column c */
+  size_t columns, c;           /* columns, the current one */
+  bool started, stopped;       /* past the rows left of the window; past its right end */
+  bool have;                   /* column c holds a row */
+  size_t k;                    /* rows added so far (their index) */
+  size_t kmin, kmax;           /* index of column c's least and largest value */
+  double xlo, ylo, xhi, yhi;   /* those rows */
+  double *xo, *yo;
+  size_t m;                    /* entries written */
+} plot_envelope;
+void plot_envelope_begin(plot_envelope *e, double xmin, double xmax, size_t columns, double *xo,
+                         double *yo);
+void plot_envelope_add(plot_envelope *e, size_t n, const double *x, const double *y);
+size_t plot_envelope_end(plot_envelope *e);
+
 /* per pixel column the largest value of a series sampled every dx from x = 0 (a spectrum's
    envelope: no line is lost) over [0, xmax] in `columns` columns; the x of each column's
    largest value into xo, the value into yo (columns entries each); returns how many */

@@ -183,6 +183,37 @@ void plot_line_strokes(size_t n, const double *x, plot_unit ux, double xoff, con
   }
 }
 
+void plot_stroker_begin(plot_stroker *s, plot_unit ux, double xoff, plot_unit uy, double yoff,
+                        int colour, double width, size_t stroke) {
+  s->ux = ux;
+  s->uy = uy;
+  s->xoff = xoff;
+  s->yoff = yoff;
+  s->colour = colour;
+  s->width = width;
+  s->stroke = stroke < 1 ? 1 : (stroke > PLOT_STROKE_MAX ? PLOT_STROKE_MAX : stroke);
+  s->m = 0;
+}
+
+/* a full stroke drawn, its last point the next stroke's first */
+void plot_stroker_add(plot_stroker *s, size_t n, const double *x, const double *y) {
+  for (size_t k = 0; k < n; k++) {
+    s->x[s->m] = x[k];
+    s->y[s->m] = y[k];
+    if (++s->m == s->stroke + 1) {
+      plot_line(s->m, s->x, s->ux, s->xoff, s->y, s->uy, s->yoff, s->colour, s->width);
+      s->x[0] = s->x[s->stroke];
+      s->y[0] = s->y[s->stroke];
+      s->m = 1;
+    }
+  }
+}
+
+void plot_stroker_end(plot_stroker *s) {
+  if (s->m >= 2) plot_line(s->m, s->x, s->ux, s->xoff, s->y, s->uy, s->yoff, s->colour, s->width);
+  s->m = 0;
+}
+
 void plot_points(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
                  plot_unit uy, double yoff, int colour, double size) {
   PLFLT bx[CHUNK], by[CHUNK];

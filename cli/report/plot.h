@@ -66,6 +66,23 @@ void plot_line_strokes(size_t n, const double *x, plot_unit ux, double xoff, con
 /* the stroke length of the phase portraits' trajectories */
 enum { PLOT_TRAJECTORY_STROKE = 32 };
 
+/* plot_line_strokes over points given in pieces: begin with the mapping, the colour, the
+   width and the stroke (1 ... PLOT_STROKE_MAX), add the points in order (split anywhere),
+   end: the same strokes, so the same PLplot calls, as the one call on all the points, the
+   line unbroken across the pieces */
+enum { PLOT_STROKE_MAX = 256 };
+typedef struct plot_stroker {
+  plot_unit ux, uy;
+  double xoff, yoff, width;
+  int colour;
+  size_t stroke, m;     /* segments per stroke; points held */
+  double x[PLOT_STROKE_MAX + 1], y[PLOT_STROKE_MAX + 1];
+} plot_stroker;
+void plot_stroker_begin(plot_stroker *s, plot_unit ux, double xoff, plot_unit uy, double yoff,
+                        int colour, double width, size_t stroke);
+void plot_stroker_add(plot_stroker *s, size_t n, const double *x, const double *y);
+void plot_stroker_end(plot_stroker *s);
+
 /* n dots (filled circles of the given size, 1 = default) */
 void plot_points(size_t n, const double *x, plot_unit ux, double xoff, const double *y,
                  plot_unit uy, double yoff, int colour, double size);

@@ -419,6 +419,60 @@ static void test_minmax(void) {
   GD_CHECK_EQ_INT(plot_decimate_minmax(5, x, y, 0.0, 1.0, COLS, xo, yo), 2);
 }
 
+/* the envelope of x, y streamed in pieces of `piece` rows against the one call: the same
+   count and the same values bit for bit */
+static bool envelope_same(size_t n, const double *x, const double *y, double xmin, double xmax,
+                          size_t cols, size_t piece) {
+  double *xa = malloc(2 * (cols + 1) * sizeof *xa), *ya = malloc(2 * (cols + 1) * sizeof *ya);
+  double *xb = malloc(2 * (cols + 1) * sizeof *xb), *yb = malloc(2 * (cols + 1) * sizeof *yb);
+  bool same = xa && ya && xb && yb;
+  if (same) {
+    size_t m = plot_decimate_minmax(n, x, y, xmin, xmax, cols, xa, ya);
+    plot_envelope e;
+    plot_envelope_begin(&e, xmin, xmax, cols, xb, yb);
+    for (size_t i = 0; i < n; i += piece)
+      plot_envelope_add(&e, n - i < piece ? n - i : piece, x + i, y + i);
+    size_t mb = plot_envelope_end(&e);
+    same = m == mb && memcmp(xa, xb, m * sizeof *xa) == 0 && memcmp(ya, yb, m * sizeof *ya) == 0;
+  }
+  free(xa);
+  free(ya);
+  free(xb);
+  free(yb);
+  return same;
+}
+
+/* the streamed envelope (plot_envelope) equals plot_decimate_minmax whatever the pieces:
+   pieces of one row, of a prime count that cuts pixel columns in the middle, and whole;
+   ties (the first row of an extreme kept), a column's minimum after its maximum, NaNs,
+   empty columns, rows left and right of the window, a degenerate window */
+static void test_envelope_streamed(void) {
+  enum { N = 20000, COLS = 1100 };
+  static double x[N], y[N];
+  for (size_t i = 0; i < N; i++) {
+    /* rows denser than the columns, with gaps that leave columns empty */
+    x[i] = 0.37 * (double)i + (i > 12000 && i < 12100 ? 400.0 : 0.0) + (i >= 12100 ? 400.0 : 0.0);
+    y[i] = sin(0.013 * (double)i) + (double)(i % 5 == 0) * 0.25 - 0.5 * (double)(i % 11 == 0);
+  }
+  y[777] = NAN;
+  y[3000] = y[3001] = 4.0; /* a tie: the first row is the column's maximum */
+  y[5001] = -3.0;
+  x[9000] = NAN;           /* a non-finite time sends the rest to the last column */
+  static const size_t pieces[] = {1, 7, 257, 8192, N};
+  const double win[][2] = {{0.0, 0.37 * N + 400.0}, {1000.0, 2000.0}, {-50.0, 3000.0},
+                           {3000.0, 3000.0}, {8000.0, 9000.0}};
+  bool same = true;
+  for (size_t w = 0; w < sizeof win / sizeof win[0]; w++)
+    for (size_t p = 0; p < sizeof pieces / sizeof pieces[0]; p++) {
+      same &= envelope_same(N, x, y, win[w][0], win[w][1], COLS, pieces[p]);
+      same &= envelope_same(N, x, y, win[w][0], win[w][1], 37, pieces[p]);
+      same &= envelope_same(8999, x, y, win[w][0], win[w][1], 1, pieces[p]);
+    }
+  GD_CHECK(same);
+  /* no columns */
+  GD_CHECK(envelope_same(N, x, y, 0.0, 1.0, 0, 100));
+}
+
 /* the largest value per column of a spectrum: its peaks survive */
 static void test_max(void) {
   enum { N = 5000, COLS = 50 };
@@ -465,6 +519,7 @@ static void test_range_unit(void) {
 
 int main(void) {
   test_minmax();
+  test_envelope_streamed();
   test_max();
   test_range_unit();
   test_circle(1);

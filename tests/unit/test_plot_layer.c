@@ -144,6 +144,52 @@ static size_t trajectory(double *x, double *y) {
   return n;
 }
 
+/* the trajectory given to a plot_stroker in pieces of `piece` points, as the report streams
+   a long run's rows chunk by chunk into the portrait's layer */
+typedef struct pieces {
+  size_t n, piece;
+  const double *x, *y;
+} pieces;
+
+static void draw_pieces(void *ctx) {
+  pieces *p = ctx;
+  window();
+  plot_stroker st;
+  plot_stroker_begin(&st, UNIT, 0.0, UNIT, 0.0, PLOT_DARKBLUE, WIDTH, PLOT_TRAJECTORY_STROKE);
+  for (size_t i = 0; i < p->n; i += p->piece)
+    plot_stroker_add(&st, p->n - i < p->piece ? p->n - i : p->piece, p->x + i, p->y + i);
+  plot_stroker_end(&st);
+}
+
+/* a layer drawn from pieces equals the layer drawn whole, byte for byte: pieces of one
+   point, of a prime count that cuts strokes in the middle, of whole strokes, and one piece;
+   n chosen so that the last stroke is partial, and so that it is a single point */
+static void test_streamed_layer(const double *x, const double *y) {
+  static const size_t counts[] = {200003, 200001, 2};
+  static const size_t sizes[] = {1, 8191, 32 * 64, 300000};
+  char msg[128];
+  for (size_t c = 0; c < sizeof counts / sizeof counts[0]; c++) {
+    scene whole = {counts[c], x, y, true, PLOT_TRAJECTORY_STROKE, {0}, false};
+    plot_layer ref;
+    GD_CHECK(plot_layer_render(&ref, W, H, PLOT_DARKBLUE, draw_trajectory, &whole, msg,
+                               sizeof msg) == 0);
+    size_t ink = 0;
+    for (size_t p = 0; ref.alpha && p < (size_t)W * H; p++) ink += ref.alpha[p] != 0;
+    if (counts[c] > 10) printf("streamed layer: %zu points, %zu pixels inked\n", counts[c], ink);
+    GD_CHECK(counts[c] < 10 || ink > 5000);
+    for (size_t k = 0; k < sizeof sizes / sizeof sizes[0]; k++) {
+      pieces pc = {counts[c], sizes[k], x, y};
+      plot_layer got;
+      GD_CHECK(plot_layer_render(&got, W, H, PLOT_DARKBLUE, draw_pieces, &pc, msg,
+                                 sizeof msg) == 0);
+      GD_CHECK(ref.alpha && got.alpha &&
+               memcmp(ref.alpha, got.alpha, (size_t)W * H) == 0);
+      plot_layer_free(&got);
+    }
+    plot_layer_free(&ref);
+  }
+}
+
 /* the pixels of b against a, printed; the count of those off by more than 2 */
 static size_t report(const char *what, const unsigned char *a, const unsigned char *b,
                      size_t ink, int *worst) {
@@ -158,6 +204,7 @@ int main(void) {
   double *x = malloc(1200000 * sizeof *x), *y = malloc(1200000 * sizeof *y);
   if (!x || !y) return 1;
   size_t n = trajectory(x, y);
+  test_streamed_layer(x + 500000, y + 500000); /* the cycle's end and the band's start */
   /* every segment on the page in strokes of 4096 points (plot_line's) and of the layer's
      length, and the report's layer */
   scene page = {n, x, y, false, 4095, {0}, false};
