@@ -65,7 +65,8 @@ void report_outdir_name(const char *outdir, char *name, size_t sz);
 typedef struct report_set {
   report_case *cases;             /* ncases */
   int ncases;
-  gd_series series[REPORT_MAX_CASES], samples[REPORT_MAX_CASES];  /* owned until drawn */
+  gd_series series[REPORT_MAX_CASES];   /* the row count of each time series (streamed) */
+  gd_series samples[REPORT_MAX_CASES];  /* the Poincaré samples, owned until drawn */
   cJSON *paper;                   /* the --paper-values file (owned) */
   cJSON *owned_paper[REPORT_MAX_CASES];  /* paper values found beside an OUTDIR (owned) */
   char paper_source[2200];        /* the paper-values file used, "" if none */
@@ -80,15 +81,16 @@ void report_set_free(report_set *set);
 
 /* ---- figures (report_figures.c) ---- */
 
-/* every figure of case rc into STAGE/NAME/ (a directory that exists) from its series ts and
-   Poincaré samples pc (owned from the call on, freed); the figures' names and captions
+/* every figure of case rc into STAGE/NAME/ (a directory that exists) from its series ts (its
+   row count; the rows streamed from the OUTDIR) and Poincaré samples pc (owned from the call
+   on, freed); the figures' names and captions
    into rc, skipped figures as notes, the derived values into rc->derived. 0, or -1 after
    printing why a figure could not be written. */
 int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_series *pc);
 
-/* the columns every figure reads (the others are read figure by figure:
-   report_case_columns); their count, each index once */
-size_t report_columns(const cJSON *analysis, int *cols);
+/* the columns of the Poincaré samples the figures draw (read whole: one row per drive
+   period); their count, each index once */
+size_t report_poincare_columns(int *cols);
 
 /* ---- pages (report_html.c, report_sweep.c) ---- */
 

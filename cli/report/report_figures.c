@@ -13,62 +13,6 @@
 #include "cli.h"
 #include "figures.h"
 
-/* first row with t >= t0 (binary search, t increasing) */
-static size_t row_at(const gd_series *s, int ct, double t0) {
-  size_t lo = 0, hi = s->n;
-  while (lo < hi) {
-    size_t mid = lo + (hi - lo) / 2;
-    if (s->col[ct][mid] < t0)
-      lo = mid + 1;
-    else
-      hi = mid;
-  }
-  return lo;
-}
-
-/* the steady-state window of five load-torque oscillations: rising edges of T2 grouped into
-   oscillations (edges closer than 0.6 drive period belong to one burst of the relay's
-   chatter, which the literal law produces at the step rate); when T2 chatters without
-   pause, five drive-torque periods; without a known period, 3 % of the run */
-static void find_zoom(case_data *d) {
-  const double *t = d->ts.col[d->c_t], *T2 = d->ts.col[d->c_T2];
-  size_t n = d->ts.n;
-  /* the last six starts of an oscillation, at the end of the run where it is most settled */
-  double starts[6];
-  int nstarts = 0;
-  double last_edge = -INFINITY, gap = d->period_T > 0 ? 0.6 * d->period_T : 0.0;
-  if (gap == 0.0) gap = 0.002 * (d->t1 - d->t0);
-  for (size_t i = d->i_ss + 1; i < n; i++) {
-    double tol = 1e-9 * (fabs(T2[i]) + fabs(T2[i - 1])) + 1e-12;
-    if (T2[i] > T2[i - 1] + tol) {
-      if (t[i] - last_edge > gap) {
-        if (nstarts == 6) {
-          memmove(starts, starts + 1, 5 * sizeof starts[0]);
-          nstarts = 5;
-        }
-        starts[nstarts++] = t[i];
-      }
-      last_edge = t[i];
-    }
-  }
-  if (nstarts >= 6) {
-    double mean = (starts[5] - starts[0]) / 5.0;
-    d->zoom0 = starts[0] - 0.1 * mean;
-    d->zoom1 = starts[5] + 0.1 * mean;
-    d->zoom_how = "five load-torque oscillations (from the rises of T2)";
-  } else if (d->period_T > 0 && 5 * d->period_T < d->t1 - d->ss_from) {
-    d->zoom0 = d->t1 - 5 * d->period_T;
-    d->zoom1 = d->t1;
-    d->zoom_how = "five drive-torque periods (T2 switches without distinct oscillations)";
-  } else {
-    d->zoom0 = fmax(d->ss_from, d->t1 - 0.03 * (d->t1 - d->t0));
-    d->zoom1 = d->t1;
-    d->zoom_how = "a short window (no load-torque oscillations found)";
-  }
-  if (d->zoom0 < d->t0) d->zoom0 = d->t0;
-  if (d->zoom1 > d->t1) d->zoom1 = d->t1;
-}
-
 /* ---- figure: whole run, and the steady-state zoom (paper Figs 3, 4, 11, 12) ---- */
 
 typedef struct series_fig {
@@ -87,47 +31,31 @@ typedef struct panel_refs {
   bool shade_sliding;   /* rows with T2 strictly between v[0] and v[1] (Filippov sliding) */
 } panel_refs;
 
-/* a row of the load torque strictly between the relay's levels a and b (either order: a
-   negative T2(0) has its raised level below it): the equivalent torque of a sliding
-   interval (at a level, the relay holds it; the tolerance keeps a level's rounding out) */
-static bool between_levels(double T2, double a, double b) {
-  double lo = fmin(a, b), hi = fmax(a, b), tol = 1e-9 * fmax(fabs(lo), fabs(hi));
-  return T2 > lo + tol && T2 < hi - tol;
-}
-
-/* shade the intervals of [x0, x1] where T2 is strictly between the levels, from lo to hi
-   (the levels in display units): a run of such rows
-   from its first to its last time, runs closer than a pixel column merged (a 100 s run
-   slides tens of thousands of times; the band shows where, at the figure's resolution) */
-static void shade_sliding(const case_data *d, double x0, double x1, double lo, double hi) {
-  const double *t = d->ts.col[d->c_t], *T2 = d->ts.col[d->c_T2];
-  double px = (x1 - x0) / PLOT_COLUMNS, a = NAN, b = NAN;
-  for (size_t i = row_at(&d->ts, d->c_t, x0); i < d->ts.n && t[i] <= x1; i++) {
-    if (!between_levels(T2[i], d->level0, d->level1)) continue;
-    double r0 = i > 0 ? t[i - 1] : t[i], r1 = i + 1 < d->ts.n ? t[i + 1] : t[i];
-    if (!isnan(b) && r0 <= b + px) {
-      b = r1;
-      continue;
-    }
-    if (!isnan(a)) plot_rect(fmax(a, x0), fmin(fmax(b, a + px), x1), lo, hi, PLOT_SLIDE);
-    a = r0;
-    b = r1;
+/* shade the window's sliding intervals (T2 strictly between the levels: runs of rows, each
+   widened to its neighbours' times, runs closer than a pixel column merged: a 100 s run
+   slides tens of thousands of times; the band shows where, at the figure's resolution),
+   from lo to hi (the levels in display units), each at least a pixel column wide */
+static void shade_sliding(const series_window *w, double lo, double hi) {
+  double x0 = w->x0, x1 = w->x1, px = (x1 - x0) / PLOT_COLUMNS;
+  for (size_t k = 0; k < w->nshade; k++) {
+    double a = w->shade_a[k], b = w->shade_b[k];
+    plot_rect(fmax(a, x0), fmin(fmax(b, a + px), x1), lo, hi, PLOT_SLIDE);
   }
-  if (!isnan(a)) plot_rect(fmax(a, x0), fmin(fmax(b, a + px), x1), lo, hi, PLOT_SLIDE);
 }
 
-/* one time-series panel over [x0, x1] of column y (abs: |y|), decimated by min/max, with the
-   reference lines of refs (NULL: none) */
-static void time_panel(case_data *d, int row, int rows, const double *y, const char *si,
-                       const char *name, double x0, double x1, const char *title,
+/* one time-series panel of window w: its panel p's min/max envelope, with the reference
+   lines of refs (NULL: none) */
+static void time_panel(case_data *d, int row, int rows, const series_window *w, int p,
+                       const char *si, const char *name, const char *title,
                        const panel_refs *refs, bool shade_ss) {
-  const double *t = d->ts.col[d->c_t];
-  size_t m = plot_decimate_minmax(d->ts.n, t, y, x0, x1, PLOT_COLUMNS, d->dx, d->dy);
+  double x0 = w->x0, x1 = w->x1;
+  size_t m = w->env[p].m;
+  const double *ex = w->env[p].x, *ey = w->env[p].y;
   size_t nref = refs ? refs->n : 0, nlegend = 0;
   double vmin = INFINITY, vmax = -INFINITY;
   for (size_t k = 0; k < m; k++) {
-    vmin = fmin(vmin, d->dy[k]);
-    vmax = fmax(vmax, d->dy[k]);
+    vmin = fmin(vmin, ey[k]);
+    vmax = fmax(vmax, ey[k]);
   }
   for (size_t k = 0; k < nref; k++) {
     vmin = fmin(vmin, refs->v[k]);
@@ -145,7 +73,7 @@ static void time_panel(case_data *d, int row, int rows, const double *y, const c
   }
   plot_unit uy = plot_unit_for(si, amax), ux = {1.0, "s"};
   double lo, hi;
-  plot_range(d->dy, 0, m, uy, off, &lo, &hi);
+  plot_range(ey, 0, m, uy, off, &lo, &hi);
   for (size_t k = 0; k < nref; k++) {
     double v = (refs->v[k] - off) * uy.factor;
     if (v > hi) hi = v + 0.02 * (hi - lo);
@@ -167,9 +95,9 @@ static void time_panel(case_data *d, int row, int rows, const double *y, const c
   plwind(x0, x1, lo, hi);
   if (shade_ss && d->ss_from < x1) plot_rect(d->ss_from > x0 ? d->ss_from : x0, x1, lo, hi, PLOT_SHADE);
   if (refs && refs->shade_sliding)
-    shade_sliding(d, x0, x1, (refs->v[0] - off) * uy.factor, (refs->v[1] - off) * uy.factor);
+    shade_sliding(w, (refs->v[0] - off) * uy.factor, (refs->v[1] - off) * uy.factor);
   plot_axes_draw(&xa);
-  plot_line(m, d->dx, ux, 0.0, d->dy, uy, off, PLOT_DARKBLUE, 1.2);
+  plot_line(m, ex, ux, 0.0, ey, uy, off, PLOT_DARKBLUE, 1.2);
   plot_legend_entry e[3];
   size_t ne = 0;
   for (size_t k = 0; k < nref; k++) {
@@ -208,28 +136,26 @@ static void draw_series(void *ctx) {
   series_fig *f = ctx;
   case_data *d = f->d;
   plot_page_title(f->title);
-  double x0 = f->zoom ? d->zoom0 : d->t0, x1 = f->zoom ? d->zoom1 : d->t1;
-  const double *T1 = d->ts.col[d->c_T1], *T2 = d->ts.col[d->c_T2], *h = d->ts.col[d->c_h];
-  const double *w = d->work;
+  const series_window *w = f->zoom ? &d->zoom : &d->whole;
   int rows = f->zoom ? 3 : 4, r = 0;
   bool shade = !f->zoom;
   char lab[2][96];
   panel_refs lr = load_refs(d, lab);
   panel_refs sr = {1, {d->speed_limit, 0}, {PLOT_RED, 0}, {NULL, NULL}, false};
   if (!f->zoom)
-    time_panel(d, r++, rows, T1, "N·m", "drive torque T#d1#u", x0, x1,
+    time_panel(d, r++, rows, w, PANEL_T1, "N·m", "drive torque T#d1#u",
                "(a) drive torque (shaded: the steady-state window analysed)", NULL, shade);
-  time_panel(d, r, rows, T2, "N·m", "load torque T#d2#u", x0, x1,
+  time_panel(d, r, rows, w, PANEL_T2, "N·m", "load torque T#d2#u",
              d->relay ? (f->zoom ? "(a) load torque (dashed: the relay's levels)"
                                  : "(b) load torque (dashed: the relay's levels)")
                       : (f->zoom ? "(a) load torque" : "(b) load torque"),
              d->relay ? &lr : NULL, shade);
   r++;
-  time_panel(d, r++, rows, w, "rad/s", "|dθ#dx2#u/dt|", x0, x1,
+  time_panel(d, r++, rows, w, PANEL_SPEED, "rad/s", "|dθ#dx2#u/dt|",
              f->zoom ? "(b) driven gear speed (red dashes: the load controller's limit)"
                      : "(c) driven gear speed (red dashes: the load controller's limit)",
              d->speed_limit > 0 ? &sr : NULL, shade);
-  time_panel(d, r++, rows, h, "m", "h[p(t)]", x0, x1,
+  time_panel(d, r++, rows, w, PANEL_H, "m", "h[p(t)]",
              f->zoom ? "(c) line-of-action displacement h[p(t)] (0: teeth out of contact)"
                      : "(d) line-of-action displacement h[p(t)]",
              NULL, shade);
@@ -239,6 +165,7 @@ static void draw_series(void *ctx) {
 
 typedef struct phase_fig {
   case_data *d;
+  const phase_dof *dof; /* the DOF's columns and its streamed steady-state values */
   int cq, cv;           /* columns of the displacement and the velocity */
   bool rotation;        /* thx: rate minus its mean */
   double vmean;         /* mean rate over the steady state (rotation only) */
@@ -252,19 +179,19 @@ typedef struct phase_fig {
   double xlo, xhi, ylo, yhi;
   plot_unit uq, uv;
   double voff;
+  bool read_failed;     /* the trajectory's rows could not be read (why in msg) */
+  char msg[256];
 } phase_fig;
 
-/* the steady-state trajectory, every segment, in the panel's window: drawn into the raster
-   layer of the figure (an image surface, which keeps nothing of what it draws) */
+/* the steady-state trajectory, every segment, in the panel's window: streamed from the rows
+   into the raster layer of the figure (an image surface, which keeps nothing of what it
+   draws) */
 static void draw_phase_trajectory(void *ctx) {
   phase_fig *f = ctx;
-  case_data *d = f->d;
-  const double *q = d->ts.col[f->cq], *v = d->ts.col[f->cv];
-  size_t i0 = d->i_ss, i1 = d->ts.n;
   plot_panel(0, 0, 1, 1);
   plwind(f->xlo, f->xhi, f->ylo, f->yhi);
-  plot_line_strokes(i1 - i0, q + i0, f->uq, 0.0, v + i0, f->uv, f->voff, PLOT_DARKBLUE, 0.6,
-                    PLOT_TRAJECTORY_STROKE);
+  f->read_failed = report_stream_trajectory(f->d, f->cq, f->cv, f->uq, f->uv, f->voff, f->msg,
+                                            sizeof f->msg) != 0;
 }
 
 /* the Poincaré samples, every one, in the panel's window: drawn into their layer */
@@ -277,23 +204,30 @@ static void draw_phase_dots(void *ctx) {
               PLOT_BLACK, 0.9);
 }
 
+/* the largest of |lo - off| and |hi - off| and 0 (NAN ends left out): over a series with
+   these extremes, the largest |x - off| of its values, as subtracting off keeps their order */
+static double max_abs(double lo, double hi, double off) {
+  double a = 0;
+  if (fabs(lo - off) > a) a = fabs(lo - off);
+  if (fabs(hi - off) > a) a = fabs(hi - off);
+  return a;
+}
+
 static void draw_phase(void *ctx) {
   phase_fig *f = ctx;
   case_data *d = f->d;
-  const double *q = d->ts.col[f->cq], *v = d->ts.col[f->cv];
-  size_t i0 = d->i_ss, i1 = d->ts.n;
+  const phase_dof *g = f->dof;
   double voff = f->rotation ? f->vmean : 0.0;
   /* display units from the steady-state extremes */
-  double qa = 0, va = 0;
-  for (size_t i = i0; i < i1; i++) {
-    if (fabs(q[i]) > qa) qa = fabs(q[i]);
-    if (fabs(v[i] - voff) > va) va = fabs(v[i] - voff);
-  }
+  double qa = max_abs(g->q_lo, g->q_hi, 0.0), va = max_abs(g->v_lo, g->v_hi, voff);
   plot_unit uq = plot_unit_for(f->rotation ? "rad" : "m", qa);
   plot_unit uv = plot_unit_for(f->rotation ? "rad/s" : "m/s", va);
+  /* the ranges of the finite values: the mapping (x - off) factor keeps their order, so the
+     extremes give what every row gives */
   double xlo, xhi, ylo, yhi;
-  plot_range(q, i0, i1, uq, 0.0, &xlo, &xhi);
-  plot_range(v, i0, i1, uv, voff, &ylo, &yhi);
+  const double qf[2] = {g->q_flo, g->q_fhi}, vf[2] = {g->v_flo, g->v_fhi};
+  plot_range(qf, 0, g->q_finite ? 2 : 0, uq, 0.0, &xlo, &xhi);
+  plot_range(vf, 0, g->v_finite ? 2 : 0, uv, voff, &ylo, &yhi);
   /* room for the legend above the trajectory */
   yhi += 0.18 * (yhi - ylo);
   char xl[160], yl[160];
@@ -321,12 +255,14 @@ static void draw_phase(void *ctx) {
         (d->pc.n > 0 && plot_layer_render(&f->dots, FIG_W, FIG_H, PLOT_BLACK, draw_phase_dots, f,
                                           msg, sizeof msg) != 0))
       report_error("%s: %s", d->rc->outdir, msg);
+    if (f->read_failed) {
+      report_error("%s: %s", d->rc->outdir, f->msg);
+      plot_layer_free(&f->layer);
+    }
   }
   plot_layer_draw(&f->layer);
   /* the last 0.1 s of the run, over the whole trajectory */
-  size_t j0 = row_at(&d->ts, d->c_t, d->t1 - f->seg);
-  if (j0 < i0) j0 = i0;
-  plot_line(i1 - j0, q + j0, uq, 0.0, v + j0, uv, voff, PLOT_LIGHTBLUE, 1.3);
+  plot_line(d->ntail, g->tail_q, uq, 0.0, g->tail_v, uv, voff, PLOT_LIGHTBLUE, 1.3);
   /* the Poincaré samples over both */
   plot_layer_draw(&f->dots);
   char seg_label[64], pc_label[64];
@@ -412,7 +348,12 @@ static void draw_mesh(void *ctx) {
 
 /* ---- the figures of one case ---- */
 
+static void window_free(series_window *w);
+
 static void case_data_free(case_data *d) {
+  report_stream_free(d);
+  window_free(&d->whole);
+  window_free(&d->zoom);
   gd_series_free(&d->ts);
   gd_series_free(&d->pc);
   free(d->work);
@@ -450,19 +391,11 @@ static int mesh_figure(const char *stage, report_case *rc) {
   return status;
 }
 
-/* the derived values the paper-values file may point at ("report#/...") */
+/* the derived values the paper-values file may point at ("report#/..."): the first load
+   switch and the time the driven speed first reaches the controller's limit (streamed) */
 static void derive_values(case_data *d) {
   cJSON *o = cJSON_CreateObject();
-  const double *t = d->ts.col[d->c_t], *T2 = d->ts.col[d->c_T2], *w = d->work;
-  double first_switch = NAN, tmax = NAN, wmax = -INFINITY;
-  for (size_t i = 1; i < d->ts.n; i++) {
-    if (isnan(first_switch) && T2[i] != T2[0]) first_switch = t[i];
-  }
-  /* the time the driven speed first reaches the controller's limit */
-  for (size_t i = 0; i < d->ts.n; i++) {
-    if (w[i] > wmax) wmax = w[i];
-    if (isnan(tmax) && d->speed_limit > 0 && w[i] >= d->speed_limit) tmax = t[i];
-  }
+  double first_switch = d->first_switch, tmax = d->limit_reached;
   if (isfinite(first_switch)) cJSON_AddNumberToObject(o, "first_load_switch_s", first_switch);
   if (isfinite(tmax)) cJSON_AddNumberToObject(o, "speed_limit_reached_s", tmax);
   cJSON_AddNumberToObject(o, "speed_limit_rad_s", d->speed_limit);
@@ -479,7 +412,7 @@ static void load_levels(case_data *d) {
   const report_case *rc = d->rc;
   const gd_load_def *ld = &rc->kase.load;
   d->relay = rc->have_case && ld->law == GD_LOAD_RELAY;
-  d->level0 = d->ts.col[d->c_T2][0];
+  d->level0 = d->T2_first;
   d->level1 = (1.0 + (d->relay ? ld->torque_step_ratio : 0.0)) * d->level0;
   d->filippov = false;
   if (!rc->have_case)
@@ -503,10 +436,41 @@ static void load_levels(case_data *d) {
   }
 }
 
-/* d from the series of case rc (owned from here: freed by case_data_free): the columns,
-   |dthx2|, the run span, the steady window and its zoom, the drive period and the load
-   controller's speed limit (from the summary and the stored case); 0, or -1 after printing
-   why */
+/* the phase portraits' DOFs, y, z, thx of both gears (paper Figs 5-10 or 13-18) */
+static const struct {
+  const char *q, *name, *what;
+  int fig_nb, fig_bl;
+} dofs[PHASE_DOFS] = {
+    {"y1", "y#d1#u", "driving gear, horizontal motion y1", 5, 13},
+    {"z1", "z#d1#u", "driving gear, vertical motion z1", 6, 14},
+    {"thx1", "θ#dx1#u", "driving gear, rotation thx1", 7, 15},
+    {"y2", "y#d2#u", "driven gear, horizontal motion y2", 8, 16},
+    {"z2", "z#d2#u", "driven gear, vertical motion z2", 9, 17},
+    {"thx2", "θ#dx2#u", "driven gear, rotation thx2", 10, 18},
+};
+
+/* the window buffers of the time-series panels (2 * PLOT_COLUMNS points each) */
+static int window_alloc(series_window *w) {
+  for (int p = 0; p < SERIES_PANELS; p++) {
+    w->env[p].x = malloc(2 * PLOT_COLUMNS * sizeof(double));
+    w->env[p].y = malloc(2 * PLOT_COLUMNS * sizeof(double));
+    if (!w->env[p].x || !w->env[p].y) return -1;
+  }
+  return 0;
+}
+
+static void window_free(series_window *w) {
+  for (int p = 0; p < SERIES_PANELS; p++) {
+    free(w->env[p].x);
+    free(w->env[p].y);
+  }
+}
+
+/* d from the series of case rc (owned from here: freed by case_data_free; ts holds the row
+   count, pc the Poincaré samples' columns): the run span, the steady window, the drive
+   period and the load controller's speed limit (from the summary and the stored case),
+   then the rows streamed for the time-series figures, the zoom and the portraits; 0, or
+   -1 after printing why */
 static int case_data_init(case_data *d, report_case *rc, gd_series *ts, gd_series *pc) {
   memset(d, 0, sizeof *d);
   d->rc = rc;
@@ -520,39 +484,47 @@ static int case_data_init(case_data *d, report_case *rc, gd_series *ts, gd_serie
   d->c_h = report_column("h");
   d->c_p = report_column("p");
   d->c_dthx2 = report_column("dthx2");
-  if (d->c_t < 0 || d->c_T1 < 0 || d->c_T2 < 0 || d->c_h < 0 || d->c_dthx2 < 0 || d->ts.n < 2) {
+  for (int k = 0; k < PHASE_DOFS; k++) {
+    char vname[16];
+    snprintf(vname, sizeof vname, "d%s", dofs[k].q);
+    d->dof[k].cq = report_column(dofs[k].q);
+    d->dof[k].cv = report_column(vname);
+    if (d->dof[k].cq < 0 || d->dof[k].cv < 0) d->dof[k].cq = d->dof[k].cv = -1;
+  }
+  d->seg = 0.1;
+  bool cols = d->c_t >= 0 && d->c_T1 >= 0 && d->c_T2 >= 0 && d->c_h >= 0 && d->c_dthx2 >= 0;
+  if (cols && report_stream_span(d) != 0) {
+    case_data_free(d);
+    return -1;
+  }
+  if (!cols || d->ts.n < 2) {
     report_error("%s: the time series lacks rows or columns (t, T1, T2, h, dthx2)", rc->outdir);
     case_data_free(d);
     return -1;
   }
-  size_t n = d->ts.n;
-  d->work = malloc(n * sizeof(double));
   d->dx = malloc(4 * PLOT_COLUMNS * sizeof(double));
   d->dy = malloc(4 * PLOT_COLUMNS * sizeof(double));
-  if (!d->work || !d->dx || !d->dy) {
+  if (!d->dx || !d->dy || window_alloc(&d->whole) != 0 || window_alloc(&d->zoom) != 0) {
     report_error("%s: out of memory", rc->outdir);
     case_data_free(d);
     return -1;
   }
-  const double *t = d->ts.col[d->c_t];
-  for (size_t i = 0; i < n; i++) d->work[i] = fabs(d->ts.col[d->c_dthx2][i]);
-  d->t0 = t[0];
-  d->t1 = t[n - 1];
   /* NaN (null in summary.json) fails these tests and takes the fallback */
   const gd_summary *s = &rc->summary;
   d->ss_from = s->steady_state.from_s;
   if (!(d->ss_from >= d->t0 && d->ss_from < d->t1)) d->ss_from = 0.5 * (d->t0 + d->t1);
-  d->i_ss = row_at(&d->ts, d->c_t, d->ss_from);
-  if (d->i_ss + 2 > n) d->i_ss = n / 2;
   d->period_T = s->poincare.period_s;
   if (!(d->period_T > 0)) {
     double om = rc->have_case ? rc->kase.drive.frequency : 0.0;
     d->period_T = om > 0 ? 2 * M_PI / om : 0.0;
   }
-  d->speed_limit = (rc->have_case ? rc->kase.load.speed_limit_ratio : 1.01) * d->work[0];
+  d->speed_limit = (rc->have_case ? rc->kase.load.speed_limit_ratio : 1.01) * d->speed_first;
   d->backlash = rc->have_case && rc->kase.pair.backlash > 0;
   load_levels(d);
-  find_zoom(d);
+  if (report_stream_series(d) != 0) {
+    case_data_free(d);
+    return -1;
+  }
   derive_values(d);
   return 0;
 }
@@ -581,42 +553,23 @@ static int series_figures(const char *stage, case_data *d) {
   return status;
 }
 
-/* the phase portraits of y, z, thx of both gears (paper Figs 5-10 or 13-18) */
+/* the phase portraits of y, z, thx of both gears (paper Figs 5-10 or 13-18), from the
+   streamed steady-state values and, for the trajectory, the rows streamed once more */
 static int phase_figures(const char *stage, case_data *d) {
-  static const struct {
-    const char *q, *name, *what;
-    int fig_nb, fig_bl;
-  } dofs[6] = {
-      {"y1", "y#d1#u", "driving gear, horizontal motion y1", 5, 13},
-      {"z1", "z#d1#u", "driving gear, vertical motion z1", 6, 14},
-      {"thx1", "θ#dx1#u", "driving gear, rotation thx1", 7, 15},
-      {"y2", "y#d2#u", "driven gear, horizontal motion y2", 8, 16},
-      {"z2", "z#d2#u", "driven gear, vertical motion z2", 9, 17},
-      {"thx2", "θ#dx2#u", "driven gear, rotation thx2", 10, 18},
-  };
   report_case *rc = d->rc;
   size_t n = d->ts.n;
   int status = 0;
-  for (int k = 0; k < 6; k++) {
+  for (int k = 0; k < PHASE_DOFS; k++) {
     phase_fig pf;
     memset(&pf, 0, sizeof pf);
     pf.d = d;
-    char vname[16];
-    snprintf(vname, sizeof vname, "d%s", dofs[k].q);
-    pf.cq = report_column(dofs[k].q);
-    pf.cv = report_column(vname);
+    pf.dof = &d->dof[k];
+    pf.cq = d->dof[k].cq;
+    pf.cv = d->dof[k].cv;
     if (pf.cq < 0 || pf.cv < 0) continue;
-    const int need[2] = {pf.cq, pf.cv};
-    if (report_case_columns(d, need, 2) != 0) {
-      status = -1;
-      continue;
-    }
     pf.rotation = dofs[k].q[0] == 't';
-    pf.seg = 0.1;
-    const double *v = d->ts.col[pf.cv];
-    double sum = 0;
-    for (size_t i = d->i_ss; i < n; i++) sum += v[i];
-    pf.vmean = sum / (double)(n - d->i_ss);
+    pf.seg = d->seg;
+    pf.vmean = d->dof[k].vsum / (double)(n - d->i_ss);
     if (pf.rotation) {
       snprintf(pf.xname, sizeof pf.xname, "%s − dθ#dx#u/dt(0)·t (relative to the initial rolling)",
                dofs[k].name);
@@ -645,10 +598,16 @@ int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_se
   case_data d;
   if (case_data_init(&d, rc, ts, pc) != 0) return -1;
   int status = series_figures(stage, &d);
-  d.series_done = true;
   status |= phase_figures(stage, &d);
-  /* spectra, the Lyapunov convergence, k_m over one mesh period */
-  status |= report_spectrum_figures(stage, &d);
+  /* spectra, the Lyapunov convergence, k_m over one mesh period; the spectra read their
+     columns whole (report_case_columns) and take n scratch values */
+  d.work = malloc(d.ts.n * sizeof(double));
+  if (!d.work) {
+    report_error("%s: out of memory", rc->outdir);
+    status = -1;
+  } else {
+    status |= report_spectrum_figures(stage, &d);
+  }
   status |= report_lyapunov_figure(stage, &d);
   status |= report_fatigue_figures(stage, &d);
   case_data_free(&d);
@@ -656,18 +615,16 @@ int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_se
   return status ? -1 : 0;
 }
 
-/* the columns report_case_figures reads for every figure: t, T1, T2, h and dthx2 (the whole
-   run, the zoom, the load levels and the speed panels); the figures that need more read them
-   for their own drawing (report_case_columns: the phase portraits their DOF and its rate, the
-   spectra their signal, thx1 and dthx1), so that a long run's series is never held whole.
-   Their count, each index once. */
-size_t report_columns(const cJSON *analysis, int *cols) {
-  (void)analysis;
-  static const char *const used[] = {"t", "T1", "T2", "h", "dthx2"};
+/* the columns of the Poincaré samples the figures draw: each portrait's DOF and its rate,
+   with t; their count, each index once (the time series is streamed: report_stream.c) */
+size_t report_poincare_columns(int *cols) {
   bool want[GD_COLUMNS] = {false};
-  for (size_t i = 0; i < sizeof used / sizeof used[0]; i++) {
-    int c = report_column(used[i]);
-    if (c >= 0) want[c] = true;
+  want[0] = true;
+  for (int k = 0; k < PHASE_DOFS; k++) {
+    char vname[16];
+    snprintf(vname, sizeof vname, "d%s", dofs[k].q);
+    int cq = report_column(dofs[k].q), cv = report_column(vname);
+    if (cq >= 0 && cv >= 0) want[cq] = want[cv] = true;
   }
   size_t n = 0;
   for (int c = 0; c < GD_COLUMNS; c++)

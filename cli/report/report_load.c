@@ -89,8 +89,10 @@ static int check_outdir(const char *outdir) {
   return CLI_OK;
 }
 
-/* one OUTDIR: summary.json, the stored case, analysis.json (optional) and both series, the
-   columns the figures use only (a damaged or truncated file is refused before drawing) */
+/* one OUTDIR: summary.json, the stored case, analysis.json (optional), the time series'
+   row count (its datasets checked: one missing or of another length is refused before
+   drawing; the rows are streamed as the figures are drawn) and the Poincaré samples' columns
+   the figures use */
 static int load_case(report_case *rc, gd_series *ts, gd_series *pc) {
   int st = check_outdir(rc->outdir);
   if (st != CLI_OK) return st;
@@ -105,7 +107,7 @@ static int load_case(report_case *rc, gd_series *ts, gd_series *pc) {
   gd_case_default(&rc->kase);
   rc->have_case = gd_outdir_case(rc->outdir, &rc->kase, &cerr) == GD_OK;
   if (!rc->have_case) snprintf(rc->case_msg, sizeof rc->case_msg, "%s", cerr.msg);
-  /* analysis.json first: it names the spectra's observable, one of the columns read */
+  /* analysis.json: the spectra's observable, the regime and the Lyapunov values */
   char path[2200], msg[1400];
   snprintf(path, sizeof path, "%s/analysis.json", rc->outdir);
   if (report_is_file(path)) {
@@ -113,8 +115,8 @@ static int load_case(report_case *rc, gd_series *ts, gd_series *pc) {
     if (!rc->analysis) report_warning("%s (its figures and values are skipped)", msg);
   }
   int cols[GD_COLUMNS];
-  size_t ncols = report_columns(rc->analysis, cols);
-  if (gd_series_read_columns(rc->outdir, "timeseries", cols, ncols, ts, &err) != GD_OK ||
+  size_t ncols = report_poincare_columns(cols);
+  if (gd_series_read_columns(rc->outdir, "timeseries", NULL, 0, ts, &err) != GD_OK ||
       gd_series_read_columns(rc->outdir, "poincare", cols, ncols, pc, &err) != GD_OK) {
     report_error("%s: %s", rc->outdir, err.msg);
     return CLI_USAGE;
