@@ -56,11 +56,9 @@ typedef struct phase_dof {
 
 typedef struct case_data {
   report_case *rc;
-  gd_series ts;       /* the time series: n rows; columns only as report_case_columns reads
-                         them (the spectra) */
+  size_t n;           /* rows of the time series (streamed, never held whole) */
   gd_series pc;       /* Poincaré samples (n = 0 if none), the portraits' columns */
   int c_t, c_T1, c_T2, c_h, c_p, c_dthx2;
-  double *work;       /* n scratch values for the spectra (allocated for them) */
   double *dx, *dy;    /* decimation output, 2 * PLOT_COLUMNS each */
   size_t i_ss;        /* first steady-state row */
   double t0, t1;      /* run span, s */
@@ -86,7 +84,7 @@ typedef struct case_data {
 } case_data;
 
 /* report_stream.c: the rows of d's time series read in chunks (gd_series_chunks), never
-   whole. report_stream_span: the row count into d->ts.n and what rows 0, n - 2 and n - 1
+   whole. report_stream_span: the row count into d->n and what rows 0, n - 2 and n - 1
    hold (t0, t1, t_before_last, T2_first, speed_first). report_stream_series (with the
    span, the steady window, the load levels and the portraits' columns set): the whole
    run's envelopes and sliding intervals, the zoom window (find_zoom's rule) and its own,
@@ -103,11 +101,6 @@ int report_stream_trajectory(const case_data *d, int cq, int cv, plot_unit uq, p
 
 /* free what the streamed windows and DOFs hold */
 void report_stream_free(case_data *d);
-
-/* make the columns cols[0..ncols-1] (indices; -1 ignored) of d's time series present, with
-   t, reading them from the OUTDIR, and free every other column; 0, or -1 after printing
-   why */
-int report_case_columns(case_data *d, const int *cols, size_t ncols);
 
 /* the index of time-series column name, -1 if none */
 int report_column(const char *name);

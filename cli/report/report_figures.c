@@ -354,9 +354,7 @@ static void case_data_free(case_data *d) {
   report_stream_free(d);
   window_free(&d->whole);
   window_free(&d->zoom);
-  gd_series_free(&d->ts);
   gd_series_free(&d->pc);
-  free(d->work);
   free(d->dx);
   free(d->dy);
 }
@@ -474,9 +472,9 @@ static void window_free(series_window *w) {
 static int case_data_init(case_data *d, report_case *rc, gd_series *ts, gd_series *pc) {
   memset(d, 0, sizeof *d);
   d->rc = rc;
-  d->ts = *ts;
+  d->n = ts->n;
   d->pc = *pc;
-  memset(ts, 0, sizeof *ts);
+  gd_series_free(ts);
   memset(pc, 0, sizeof *pc);
   d->c_t = report_column("t");
   d->c_T1 = report_column("T1");
@@ -497,7 +495,7 @@ static int case_data_init(case_data *d, report_case *rc, gd_series *ts, gd_serie
     case_data_free(d);
     return -1;
   }
-  if (!cols || d->ts.n < 2) {
+  if (!cols || d->n < 2) {
     report_error("%s: the time series lacks rows or columns (t, T1, T2, h, dthx2)", rc->outdir);
     case_data_free(d);
     return -1;
@@ -557,7 +555,7 @@ static int series_figures(const char *stage, case_data *d) {
    streamed steady-state values and, for the trajectory, the rows streamed once more */
 static int phase_figures(const char *stage, case_data *d) {
   report_case *rc = d->rc;
-  size_t n = d->ts.n;
+  size_t n = d->n;
   int status = 0;
   for (int k = 0; k < PHASE_DOFS; k++) {
     phase_fig pf;
@@ -599,15 +597,8 @@ int report_case_figures(const char *stage, report_case *rc, gd_series *ts, gd_se
   if (case_data_init(&d, rc, ts, pc) != 0) return -1;
   int status = series_figures(stage, &d);
   status |= phase_figures(stage, &d);
-  /* spectra, the Lyapunov convergence, k_m over one mesh period; the spectra read their
-     columns whole (report_case_columns) and take n scratch values */
-  d.work = malloc(d.ts.n * sizeof(double));
-  if (!d.work) {
-    report_error("%s: out of memory", rc->outdir);
-    status = -1;
-  } else {
-    status |= report_spectrum_figures(stage, &d);
-  }
+  /* spectra, the Lyapunov convergence, k_m over one mesh period */
+  status |= report_spectrum_figures(stage, &d);
   status |= report_lyapunov_figure(stage, &d);
   status |= report_fatigue_figures(stage, &d);
   case_data_free(&d);

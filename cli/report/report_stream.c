@@ -75,7 +75,7 @@ int report_stream_span(case_data *d) {
   gd_series ch;
   size_t n = 0;
   if (gd_series_chunks_rows(r, &n, &err) != GD_OK) return read_failed(d, r, &err);
-  d->ts.n = n;
+  d->n = n;
   if (n < 2) {
     gd_series_chunks_close(r);
     return 0;
@@ -392,7 +392,7 @@ static int zoom_pass_rows(case_data *d, size_t from) {
 }
 
 int report_stream_series(case_data *d) {
-  size_t n = d->ts.n;
+  size_t n = d->n;
   for (int j = 0; j < PHASE_DOFS; j++) {
     phase_dof *f = &d->dof[j];
     f->q_lo = f->q_hi = f->v_lo = f->v_hi = NAN;
