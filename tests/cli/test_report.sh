@@ -326,6 +326,20 @@ missing = [w for w in want if w not in page]
 assert f["entries"] > 0 and f["time_s"] > 0, f
 sys.exit("missing: %s" % missing if missing else 0)' "$fil" "$filindex"
 
+# the rows are streamed in chunks of 8192 (cli/report/report_stream.c): a 1 s run (20001
+# rows, its steady state from an unaligned row) stored as HDF5 and as CSV, read by the
+# HDF5 hyperslabs and the CSV lines, gives the same figures byte for byte
+for fmt in hdf5 csv; do
+  "$gd" simulate "$src/examples/cobem2023.yaml" --set solver.duration=1 --set output.format=$fmt \
+    -o "$work/$fmt/cobem" --force --quiet 2> /dev/null
+  "$gd" report "$work/$fmt/cobem" -o "$work/rep_$fmt" > /dev/null 2> "$work/rep_$fmt.err"
+  check "report of the 1 s $fmt run exits 0 ($(head -c 300 "$work/rep_$fmt.err"))" test $? -eq 0
+done
+for name in overview steady_zoom phase_y1 phase_thx2; do
+  check "$name: the same PNG from the HDF5 and the CSV rows" \
+    cmp -s "$work/rep_hdf5/figures/cobem/$name.png" "$work/rep_csv/figures/cobem/$name.png"
+done
+
 # the help lists every option the command takes
 "$gd" help report > "$work/help"
 for opt in -o --output --paper-values SWEEPDIR; do
