@@ -286,6 +286,7 @@ typedef struct first_pass {
   bool ss_found;
   bool have_prev;
   double t_prev, T2_prev;
+  double speed[STREAM_ROWS]; /* the chunk's |dthx2| */
 } first_pass;
 
 /* row i's portrait values kept when it lies in the run's last seg seconds */
@@ -363,13 +364,21 @@ static int zoom_pass_rows(case_data *d, size_t from) {
   shade_pass sh;
   window_begin(env, &d->zoom, false);
   shade_begin(&sh, d->zoom.x0, d->zoom.x1);
-  static double speed[STREAM_ROWS];
+  double *speed = malloc(STREAM_ROWS * sizeof *speed);
+  if (!speed) {
+    report_error("%s: out of memory", d->rc->outdir);
+    gd_series_chunks_close(r);
+    return -1;
+  }
   bool have_prev = false, past = false;
   double t_prev = 0;
   int rc = 0;
   while (!past) {
     gd_series ch;
-    if (gd_series_chunks_next(r, &ch, NULL, &err) != GD_OK) return read_failed(d, r, &err);
+    if (gd_series_chunks_next(r, &ch, NULL, &err) != GD_OK) {
+      free(speed);
+      return read_failed(d, r, &err);
+    }
     if (ch.n == 0) break;
     const double *t = ch.col[d->c_t], *T2 = ch.col[d->c_T2];
     for (size_t k = 0; k < ch.n; k++) speed[k] = fabs(ch.col[d->c_dthx2][k]);
@@ -385,6 +394,7 @@ static int zoom_pass_rows(case_data *d, size_t from) {
     past = t[ch.n - 1] > d->zoom.x1;
   }
   gd_series_chunks_close(r);
+  free(speed);
   window_end(env, &d->zoom, false);
   if (d->filippov) rc |= shade_end(&sh, &d->zoom);
   if (rc) report_error("%s: out of memory", d->rc->outdir);
@@ -422,7 +432,6 @@ int report_stream_series(case_data *d) {
     free(p);
     return -1;
   }
-  static double speed[STREAM_ROWS];
   size_t rows = 0;
   int rc = 0;
   gd_error err = {0};
@@ -434,8 +443,8 @@ int report_stream_series(case_data *d) {
       return read_failed(d, r, &err);
     }
     if (ch.n == 0) break;
-    for (size_t k = 0; k < ch.n; k++) speed[k] = fabs(ch.col[d->c_dthx2][k]);
-    rc |= first_chunk(d, p, &ch, row0, speed);
+    for (size_t k = 0; k < ch.n; k++) p->speed[k] = fabs(ch.col[d->c_dthx2][k]);
+    rc |= first_chunk(d, p, &ch, row0, p->speed);
     rows += ch.n;
   }
   gd_series_chunks_close(r);
