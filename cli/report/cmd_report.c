@@ -290,7 +290,7 @@ static int report_runs(report_job *job) {
   if (st == CLI_OK) st = stage_begin(job->reportdir, &set, &sg);
   for (int k = 0; k < set.ncases && st == CLI_OK; k++)
     if (report_case_figures(sg.dir, &set.cases[k], &set.series[k], &set.samples[k]) != 0)
-      st = CLI_FAIL;
+      st = set.cases[k].bad_series ? CLI_USAGE : CLI_FAIL;
   if (st == CLI_OK) st = stage_publish(job->reportdir, &set, &sg);
   report_link *links = job->nsweeps ? calloc((size_t)job->nsweeps, sizeof *links) : NULL;
   if (st == CLI_OK && job->nsweeps && !links) {

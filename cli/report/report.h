@@ -28,6 +28,8 @@ typedef struct report_case {
   gd_case kase;          /* the case stored in the OUTDIR (case.yaml), if have_case */
   bool have_case;
   char case_msg[512];    /* why the case could not be loaded (!have_case) */
+  bool bad_series;       /* its time series proved unreadable while the figures read it:
+                            a refusal of the input (exit 2), not a failure of the report */
   cJSON *analysis;       /* analysis.json or NULL (owned) */
   cJSON *derived;        /* values the report computes itself (owned) */
   const cJSON *paper;    /* this case's list in the paper-values file, or NULL (borrowed) */

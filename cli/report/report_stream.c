@@ -51,18 +51,24 @@ static size_t marks_before(const marks *k, double x) {
   return row;
 }
 
+/* a read of the time series failed: a damaged or changed file is the input's fault */
+static void series_error(const case_data *d, const gd_error *err) {
+  report_error("%s: %s", d->rc->outdir, err->msg);
+  if (err->code == GD_EFORMAT || err->code == GD_EIO) d->rc->bad_series = true;
+}
+
 static int open_reader(const case_data *d, const int *cols, size_t ncols, gd_series_chunks **r) {
   gd_error err = {0};
   if (gd_series_chunks_open(d->rc->outdir, "timeseries", cols, ncols, STREAM_ROWS, r, &err) !=
       GD_OK) {
-    report_error("%s: %s", d->rc->outdir, err.msg);
+    series_error(d, &err);
     return -1;
   }
   return 0;
 }
 
 static int read_failed(const case_data *d, gd_series_chunks *r, const gd_error *err) {
-  report_error("%s: %s", d->rc->outdir, err->msg);
+  series_error(d, err);
   gd_series_chunks_close(r);
   return -1;
 }
@@ -83,6 +89,7 @@ int report_stream_span(case_data *d) {
   if (gd_series_chunks_next(r, &ch, NULL, &err) != GD_OK) return read_failed(d, r, &err);
   if (ch.n == 0) {
     report_error("%s: the time series changed while the report read it", d->rc->outdir);
+    d->rc->bad_series = true;
     gd_series_chunks_close(r);
     return -1;
   }
@@ -94,6 +101,7 @@ int report_stream_span(case_data *d) {
     return read_failed(d, r, &err);
   if (ch.n != 2) {
     report_error("%s: the time series changed while the report read it", d->rc->outdir);
+    d->rc->bad_series = true;
     gd_series_chunks_close(r);
     return -1;
   }
@@ -452,6 +460,7 @@ int report_stream_series(case_data *d) {
   if (d->filippov) rc |= shade_end(&p->shade, &d->whole);
   if (rows != n) {
     report_error("%s: the time series changed while the report read it", d->rc->outdir);
+    d->rc->bad_series = true;
     free(p);
     return -1;
   }

@@ -100,6 +100,22 @@ check "the message names summary.json" grep -q "summary.json" "$work/err2"
 check "no OUTDIR exits 2" test $? -eq 2
 "$gd" report "$run" --bogus > /dev/null 2> "$work/err4"
 check "unknown option exits 2" test $? -eq 2
+# a time series damaged inside its compressed data (found while the figures stream the rows,
+# not all at load): still a refusal, exit 2, the file named, nothing published
+"$gd" simulate "$src/examples/cobem2023.yaml" --set solver.duration=0.3 -o "$work/damaged" \
+  --quiet > /dev/null 2>&1
+python3 - "$work/damaged/timeseries.h5" <<'PY'
+import os, sys
+n = os.path.getsize(sys.argv[1])
+with open(sys.argv[1], "r+b") as f:
+    for k in range(64):  # the chunks of the middle 60 % of the file (metadata lies at its ends)
+        f.seek(int(n * (0.2 + 0.6 * k / 64)))
+        f.write(b"\xff" * 256)
+PY
+"$gd" report "$work/damaged" -o "$work/rep5" > /dev/null 2> "$work/err5"
+check "damaged time series exits 2" test $? -eq 2
+check "the message names timeseries.h5" grep -q "timeseries.h5" "$work/err5"
+check "nothing published for a damaged run" test ! -e "$work/rep5"
 
 # with analysis.json (geardyn analyze): its running Lyapunov estimate becomes a figure
 "$gd" analyze "$run" > /dev/null 2> "$work/an.err"
