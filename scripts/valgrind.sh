@@ -25,7 +25,7 @@ VG=(valgrind --tool=memcheck --leak-check=full --errors-for-leak-kinds=definite
 # minutes under memcheck's ~30x slow-down
 FAST_TESTS=(test_case test_geometry test_iso6336 test_lyapunov test_mesh test_model test_modes
             test_newmark test_pem test_regime test_series test_spectrum test_status test_zero_one
-            test_crosscheck)
+            test_crosscheck test_prefault)
 
 # run NAME COMMAND...: passes when valgrind reports no error and the program's own status is 0
 run() {

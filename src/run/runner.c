@@ -12,6 +12,7 @@
 
 #include "fsutil.h"
 #include "loop.h"
+#include "prefault.h"
 #include "run_common.h"
 #include "summary.h"
 
@@ -203,7 +204,10 @@ static int advance(gd_runner *r, const char *fn, double t_end, gd_observer obs, 
   if (target > (long long)L->n) {
     r->to_row = r->every - L->n % r->every;
     L->sink.step = want_rows ? runner_step : NULL;
+    /* the rows this call can fill, faulted in ahead of them on the second core */
+    gdi_prefault *pf = rows ? gdi_prefault_start(rows, max_rows * GD_COLUMNS * sizeof *rows) : NULL;
     rc = gdi_loop_run_to(L, (unsigned long long)target, err);
+    gdi_prefault_stop(pf);
   }
   r->busy = false;
   if (written) *written = r->nrows;
