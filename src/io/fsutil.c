@@ -1,6 +1,7 @@
 /* SPDX-License-Identifier: GPL-3.0-or-later */
 /* fsutil.c: atomic writes (temp + fsync + rename), directory checks and the --force swap */
-#define _XOPEN_SOURCE 700
+/* _GNU_SOURCE for sync_file_range (Linux); it includes the XSI interfaces of _XOPEN_SOURCE 700 */
+#define _GNU_SOURCE
 
 #include "fsutil.h"
 
@@ -264,6 +265,24 @@ int gdi_fs_sync_path(const char *path, gd_error *err) {
     rc = gdi_fail(err, GD_EIO, "%s: fsync failed: %s", path, strerror(errno));
   close(fd);
   return rc;
+}
+
+int gdi_fs_write_behind_open(const char *path) {
+#if defined(__linux__)
+  return open(path, O_RDONLY | O_CLOEXEC);
+#else
+  (void)path;
+  return -1;
+#endif
+}
+
+void gdi_fs_write_behind(int fd) {
+#if defined(__linux__)
+  /* start the write-back of every dirty page of the file, without waiting for it */
+  if (fd >= 0) (void)sync_file_range(fd, 0, 0, SYNC_FILE_RANGE_WRITE);
+#else
+  (void)fd;
+#endif
 }
 
 int gdi_fs_sync_dir(const char *dir, gd_error *err) {

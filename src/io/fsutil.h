@@ -62,6 +62,14 @@ int gdi_fs_sync(FILE *f, const char *path, gd_error *err);
 /* fsync a file by name (for files written by other libraries, e.g. HDF5) */
 int gdi_fs_sync_path(const char *path, gd_error *err);
 
+/* write-behind for a file another library writes (HDF5): a descriptor on it (-1 where the
+   system has no sync_file_range, or on failure; close(2) it when done), and
+   gdi_fs_write_behind, which starts the disk write of the file's dirty pages without waiting
+   for it, so that the fsync at its close waits only for the tail. Best effort: its failures
+   are ignored (the fsync reports them). */
+int gdi_fs_write_behind_open(const char *path);
+void gdi_fs_write_behind(int fd);
+
 /* fsync a directory so that renames in it are durable (best effort on failure: GD_EIO) */
 int gdi_fs_sync_dir(const char *dir, gd_error *err);
 

@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/types.h>
+#include <unistd.h>
 #include <zlib.h>
 #if defined(__SSE2__)
 #include <emmintrin.h>
@@ -148,6 +149,7 @@ struct gdi_writer {
   size_t zcap;
   z_stream z;
   bool z_on;
+  int wb_fd;                 /* the file's write-behind descriptor (-1: none) */
 };
 
 enum { REQ_NONE, REQ_SYNC, REQ_STOP };
@@ -424,7 +426,11 @@ static void *writer_main(void *arg) {
       block *b = &w->blk[w->done % NBLOCKS];
       int skip = w->failed;
       pthread_mutex_unlock(&w->mu);
-      if (!skip) write_block(w, b);
+      if (!skip) {
+        write_block(w, b);
+        /* the block's bytes on their way to the disk now, not all at the close's fsync */
+        gdi_fs_write_behind(w->wb_fd);
+      }
       pthread_mutex_lock(&w->mu);
       w->done++;
       pthread_cond_signal(&w->done_cv);
@@ -791,6 +797,7 @@ gdi_writer *gdi_writer_open(const char *path, int fmt, int compression, const ch
   }
   w->fmt = fmt;
   w->file = -1;
+  w->wb_fd = -1;
   for (int c = 0; c < GD_COLUMNS; c++) w->dset[c] = -1;
   snprintf(w->path, sizeof w->path, "%s", path);
   int rc = GD_OK;
@@ -799,6 +806,7 @@ gdi_writer *gdi_writer_open(const char *path, int fmt, int compression, const ch
     w->compress = compression != GD_COMPRESSION_NONE;
     rc = h5_alloc(w, err);
     if (rc == GD_OK) rc = resume ? h5_reopen(w, rows, err) : h5_create(w, case_yaml, err);
+    if (rc == GD_OK) w->wb_fd = gdi_fs_write_behind_open(path);
     if (rc == GD_OK) rc = writer_start(w, err);
   } else {
     /* CSV: a large stdio buffer; resume cuts the file at the checkpointed byte */
@@ -878,6 +886,7 @@ int gdi_writer_sync(gdi_writer *w, size_t *rows, long long *bytes, gd_error *err
 
 /* the HDF5 writer's memory (its thread joined, its file closed) */
 static void h5_free(gdi_writer *w) {
+  if (w->wb_fd >= 0) close(w->wb_fd);
   if (w->z_on) deflateEnd(&w->z);
   free(w->zout);
   free(w->shuf);
