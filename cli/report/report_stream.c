@@ -73,6 +73,14 @@ static int read_failed(const case_data *d, gd_series_chunks *r, const gd_error *
   return -1;
 }
 
+/* the time series holds other rows than it did at load: r (nullable) closed, -1 */
+static int series_changed(const case_data *d, gd_series_chunks *r) {
+  report_error("%s: the time series changed while the report read it", d->rc->outdir);
+  d->rc->bad_series = true;
+  gd_series_chunks_close(r);
+  return -1;
+}
+
 int report_stream_span(case_data *d) {
   const int cols[3] = {d->c_t, d->c_T2, d->c_dthx2};
   gd_series_chunks *r = NULL;
@@ -88,10 +96,7 @@ int report_stream_span(case_data *d) {
   }
   if (gd_series_chunks_next(r, &ch, NULL, &err) != GD_OK) return read_failed(d, r, &err);
   if (ch.n == 0) {
-    report_error("%s: the time series changed while the report read it", d->rc->outdir);
-    d->rc->bad_series = true;
-    gd_series_chunks_close(r);
-    return -1;
+    return series_changed(d, r);
   }
   d->t0 = ch.col[d->c_t][0];
   d->T2_first = ch.col[d->c_T2][0];
@@ -100,10 +105,7 @@ int report_stream_span(case_data *d) {
       gd_series_chunks_next(r, &ch, NULL, &err) != GD_OK)
     return read_failed(d, r, &err);
   if (ch.n != 2) {
-    report_error("%s: the time series changed while the report read it", d->rc->outdir);
-    d->rc->bad_series = true;
-    gd_series_chunks_close(r);
-    return -1;
+    return series_changed(d, r);
   }
   d->t_before_last = ch.col[d->c_t][0];
   d->t1 = ch.col[d->c_t][1];
@@ -459,10 +461,8 @@ int report_stream_series(case_data *d) {
   window_end(p->env, &d->whole, true);
   if (d->filippov) rc |= shade_end(&p->shade, &d->whole);
   if (rows != n) {
-    report_error("%s: the time series changed while the report read it", d->rc->outdir);
-    d->rc->bad_series = true;
     free(p);
-    return -1;
+    return series_changed(d, NULL);
   }
   if (rc) {
     report_error("%s: out of memory", d->rc->outdir);

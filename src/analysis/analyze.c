@@ -91,8 +91,8 @@ static size_t column_set(const int *use, size_t n, int *cols) {
 /* one analysis of an OUTDIR or of series in memory: its inputs, the steady window and the
    series resampled on it */
 typedef struct {
-  const char *outdir;            /* NULL: the series in memory, mts and mps */
-  const gd_series *mts, *mps;    /* the caller's series (not owned), when outdir is NULL */
+  const char *outdir;            /* NULL: the series in memory, mts and ps */
+  const gd_series *mts;          /* the caller's time series (not owned), when outdir is NULL */
   gd_analyze_opts o;
   int ic_t, ic_obs, ic_p, ic_th; /* column indices of t, the observable, p and thx1 */
   int ic_T1, ic_F, ic_w1;        /* ... of T1, mesh_force and dthx1 (the fatigue spectra) */
@@ -112,8 +112,8 @@ typedef struct {
   double th_first, th_last; /* the angle at the window's first and last sample */
   gd_spectrum sp, so; /* spectrum and order spectrum */
   int order_rc;       /* the order spectrum's outcome (its failure is a warning) */
-  size_t p0, np;      /* the Poincare samples in the window: their first and their count */
-  const double *pobs; /* the observable at them: poincare.csv's from p0, or pz */
+  size_t np;          /* the Poincare samples in the window: their count, */
+  const double *pobs; /* the observable at them: poincare.csv's from the window on, or pz */
   double *pz;         /* strobe samples interpolated in the time series (run stopped early) */
   double lo, hi;      /* the observable's range over the window */
   int fatigue_rc;     /* the fatigue spectra's outcome in the streamed pass ... */
@@ -446,7 +446,6 @@ static void power_mean(power_sum *ps, gd_spectrum *out) {
    when poincare.csv does not reach the window */
 typedef struct window_pass {
   analyze_run *r;
-  gd_analysis *out;
   double w10;           /* rad/s, gear 1's reference rate */
   power_sum spec;       /* the segments' spectra (more than one segment) */
   double step;          /* rad, the angle strobe's step to interpolate at (0: none) */
@@ -581,7 +580,7 @@ static int window_spectra(analyze_run *r, gd_analysis *out, gd_error *err) {
   r->th = r->segments == 1 ? malloc(cap * sizeof *r->th) : NULL;
   if (!r->y || (r->segments == 1 && !r->th))
     GD_FAIL(err, GD_ENOMEM, "analyze: out of memory for %zu samples", cap);
-  window_pass wp = {.r = r, .out = out, .w10 = 2.0 * M_PI * gd_case_speed_hz(&r->c)};
+  window_pass wp = {.r = r, .w10 = 2.0 * M_PI * gd_case_speed_hz(&r->c)};
   /* the strobe samples of a window that poincare.csv does not reach (a run stopped before
      its steady window, which is where the strobe starts writing): an angle strobe's from
      the grid's angle here, a drive strobe's by interpolated_strobes */
@@ -708,14 +707,10 @@ static int stream_rows(analyze_run *r, gd_analysis *out, gd_error *err) {
   return GD_OK;
 }
 
-/* a drive strobe's samples at the times k T of the window, interpolated in the time series */
-typedef struct strobe_fill {
-  double *pz;
-} strobe_fill;
-
+/* a drive strobe's sample k (user: the samples) */
 static int strobe_point(void *user, size_t k, const double *v, gd_error *err) {
   (void)err;
-  ((strobe_fill *)user)->pz[k] = v[0];
+  ((double *)user)[k] = v[0];
   return GD_OK;
 }
 
@@ -728,8 +723,8 @@ static int interpolated_strobes(analyze_run *r, gd_error *err) {
   size_t m = (size_t)(k1 - k0) + 1;
   r->pz = malloc(m * sizeof *r->pz);
   if (!r->pz) GD_FAIL(err, GD_ENOMEM, "analyze: out of memory for %zu strobe samples", m);
-  strobe_fill f = {r->pz};
-  int rc = resample_pass(r, &r->ic_obs, 1, k0 * r->period, r->period, m, strobe_point, &f, err);
+  int rc = resample_pass(r, &r->ic_obs, 1, k0 * r->period, r->period, m, strobe_point, r->pz,
+                         err);
   if (rc != GD_OK) return rc;
   r->pobs = r->pz;
   r->np = m;
@@ -743,7 +738,6 @@ static int interpolated_strobes(analyze_run *r, gd_error *err) {
    were taken by window_spectra) */
 static int poincare_window(analyze_run *r, gd_analysis *out, gd_error *err) {
   size_t p0 = poincare_first(r);
-  r->p0 = p0;
   if (r->pobs == r->pz && r->pz) {
     out->poincare_samples = r->np;
     return GD_OK;
@@ -889,7 +883,7 @@ int gd_analyze_series(const gd_case *c, const gd_series *ts, const gd_series *pc
     GD_FAIL(err, GD_EINVAL, "gd_analyze_series: NULL case, time series, Poincare samples or "
             "result");
   if (!run_status) run_status = "";
-  analyze_run r = {.outdir = NULL, .mts = ts, .mps = pc};
+  analyze_run r = {.outdir = NULL, .mts = ts};
   int rc = analyze_setup(opts, &r, out, err);
   if (rc == GD_OK) rc = check_run_status(run_status, err);
   if (rc == GD_OK) rc = check_series(&r, ts, pc, err);

@@ -10,19 +10,12 @@
 #include "json_text.h"
 #include "summary.h"
 
-static void add_num(cJSON *o, const char *key, double v) {
-  if (isfinite(v))
-    cJSON_AddNumberToObject(o, key, v);
-  else
-    cJSON_AddNullToObject(o, key);
-}
-
 static cJSON *peaks_json(const gd_peak *pk, size_t n, const char *fkey) {
   cJSON *arr = cJSON_CreateArray();
   for (size_t i = 0; arr && i < n; i++) {
     cJSON *p = cJSON_CreateObject();
-    add_num(p, fkey, pk[i].frequency);
-    add_num(p, "amplitude", pk[i].amplitude);
+    (void)gdi_json_num(p, fkey, pk[i].frequency);
+    (void)gdi_json_num(p, "amplitude", pk[i].amplitude);
     if (pk[i].label[0])
       cJSON_AddStringToObject(p, "label", pk[i].label);
     else
@@ -41,16 +34,16 @@ static void evidence_json(cJSON *root, const gd_analysis *a) {
     cJSON_AddNumberToObject(per, "period", a->period);
   else
     cJSON_AddNullToObject(per, "period");
-  add_num(per, "residual", a->period_residual);
+  (void)gdi_json_num(per, "residual", a->period_residual);
   cJSON_AddNumberToObject(per, "max_period", a->period_max);
   cJSON_AddNumberToObject(per, "tolerance", 1e-3);
   cJSON_AddStringToObject(per, "strobe", a->strobe);
-  add_num(per, "strobe_period_s", a->strobe_period);
-  add_num(ev, "zero_one_K", a->zero_one.K);
-  add_num(ev, "lyapunov_largest", a->lyapunov_done ? a->lyapunov.largest : (double)GD_NAN);
-  add_num(ev, "lyapunov_uncertainty", a->lyapunov_done ? a->lyapunov.uncertainty : (double)GD_NAN);
+  (void)gdi_json_num(per, "strobe_period_s", a->strobe_period);
+  (void)gdi_json_num(ev, "zero_one_K", a->zero_one.K);
+  (void)gdi_json_num(ev, "lyapunov_largest", a->lyapunov_done ? a->lyapunov.largest : (double)GD_NAN);
+  (void)gdi_json_num(ev, "lyapunov_uncertainty", a->lyapunov_done ? a->lyapunov.uncertainty : (double)GD_NAN);
   cJSON_AddNumberToObject(ev, "spectral_lines", (double)a->spectral_lines);
-  add_num(ev, "broadband_floor", a->broadband_floor);
+  (void)gdi_json_num(ev, "broadband_floor", a->broadband_floor);
 }
 
 /* the Lyapunov exponent and its running estimate; null when there is none */
@@ -60,15 +53,15 @@ static void lyapunov_json(cJSON *root, const gd_analysis *a) {
     return;
   }
   cJSON *ly = cJSON_AddObjectToObject(root, "lyapunov");
-  add_num(ly, "largest", a->lyapunov.largest);
-  add_num(ly, "uncertainty", a->lyapunov.uncertainty);
-  add_num(ly, "block_stderr", a->lyapunov.block_stderr);
-  add_num(ly, "running_final", a->lyapunov.running_final);
-  add_num(ly, "running_spread", a->lyapunov.running_spread);
-  add_num(ly, "fit_offset", a->lyapunov.fit_offset);
-  add_num(ly, "fit_from_s", a->lyapunov.fit_from);
-  add_num(ly, "window_s", a->lyapunov.window);
-  add_num(ly, "interval_s", a->lyapunov.interval);
+  (void)gdi_json_num(ly, "largest", a->lyapunov.largest);
+  (void)gdi_json_num(ly, "uncertainty", a->lyapunov.uncertainty);
+  (void)gdi_json_num(ly, "block_stderr", a->lyapunov.block_stderr);
+  (void)gdi_json_num(ly, "running_final", a->lyapunov.running_final);
+  (void)gdi_json_num(ly, "running_spread", a->lyapunov.running_spread);
+  (void)gdi_json_num(ly, "fit_offset", a->lyapunov.fit_offset);
+  (void)gdi_json_num(ly, "fit_from_s", a->lyapunov.fit_from);
+  (void)gdi_json_num(ly, "window_s", a->lyapunov.window);
+  (void)gdi_json_num(ly, "interval_s", a->lyapunov.interval);
   cJSON_AddNumberToObject(ly, "intervals", (double)a->lyapunov.intervals);
   cJSON_AddBoolToObject(ly, "open_loop_load", !a->lyapunov_load_closed);
   cJSON_AddStringToObject(ly, "metric",
@@ -90,9 +83,9 @@ static void lyapunov_json(cJSON *root, const gd_analysis *a) {
 /* the 0-1 test and the impact counts */
 static void zero_one_impacts_json(cJSON *root, const gd_analysis *a) {
   cJSON *zo = cJSON_AddObjectToObject(root, "zero_one_test");
-  add_num(zo, "K", a->zero_one.K);
-  add_num(zo, "K_q1", a->zero_one.K_q1);
-  add_num(zo, "K_q3", a->zero_one.K_q3);
+  (void)gdi_json_num(zo, "K", a->zero_one.K);
+  (void)gdi_json_num(zo, "K_q1", a->zero_one.K_q1);
+  (void)gdi_json_num(zo, "K_q3", a->zero_one.K_q3);
   cJSON_AddStringToObject(zo, "observable", a->observable);
   cJSON_AddNumberToObject(zo, "samples", (double)a->zero_one.samples);
   cJSON_AddNumberToObject(zo, "n_cut", (double)a->zero_one.n_cut);
@@ -102,28 +95,28 @@ static void zero_one_impacts_json(cJSON *root, const gd_analysis *a) {
   cJSON_AddNumberToObject(im, "none", (double)a->impacts.none);
   cJSON_AddNumberToObject(im, "single_sided", (double)a->impacts.single_sided);
   cJSON_AddNumberToObject(im, "double_sided", (double)a->impacts.double_sided);
-  add_num(im, "contact_loss_fraction", a->impacts.contact_loss_fraction);
-  add_num(im, "back_contact_fraction", a->impacts.back_contact_fraction);
+  (void)gdi_json_num(im, "contact_loss_fraction", a->impacts.contact_loss_fraction);
+  (void)gdi_json_num(im, "back_contact_fraction", a->impacts.back_contact_fraction);
   cJSON_AddNumberToObject(im, "separations", (double)a->impacts.separations);
-  add_num(im, "separations_per_mesh_cycle", a->impacts.separations_per_mesh_cycle);
+  (void)gdi_json_num(im, "separations_per_mesh_cycle", a->impacts.separations_per_mesh_cycle);
 }
 
 /* the spectrum and the order spectrum with their peaks */
 static void spectra_json(cJSON *root, const gd_analysis *a) {
   cJSON *sp = cJSON_AddObjectToObject(root, "spectrum");
   cJSON_AddStringToObject(sp, "observable", a->observable);
-  add_num(sp, "window_s", a->window_to - a->window_from);
-  add_num(sp, "from_s", a->window_from);
-  add_num(sp, "to_s", a->window_to);
-  add_num(sp, "resolution_hz", a->resolution_hz);
+  (void)gdi_json_num(sp, "window_s", a->window_to - a->window_from);
+  (void)gdi_json_num(sp, "from_s", a->window_from);
+  (void)gdi_json_num(sp, "to_s", a->window_to);
+  (void)gdi_json_num(sp, "resolution_hz", a->resolution_hz);
   cJSON_AddNumberToObject(sp, "segments", (double)a->spectrum_segments);
-  add_num(sp, "mesh_frequency_hz", a->mesh_frequency);
-  add_num(sp, "drive_frequency_hz", a->drive_frequency);
+  (void)gdi_json_num(sp, "mesh_frequency_hz", a->mesh_frequency);
+  (void)gdi_json_num(sp, "drive_frequency_hz", a->drive_frequency);
   cJSON_AddItemToObject(sp, "peaks", peaks_json(a->peaks, a->n_peaks, "frequency_hz"));
 
   cJSON *os = cJSON_AddObjectToObject(root, "order_spectrum");
   cJSON_AddStringToObject(os, "observable", a->observable);
-  add_num(os, "resolution_orders", a->order_resolution);
+  (void)gdi_json_num(os, "resolution_orders", a->order_resolution);
   cJSON_AddNumberToObject(os, "segments", (double)a->spectrum_segments);
   cJSON_AddItemToObject(os, "peaks", peaks_json(a->order_peaks, a->n_order_peaks, "order"));
 }
